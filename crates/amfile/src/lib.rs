@@ -1,0 +1,292 @@
+//! The added-mass results file, in one place.
+//!
+//! `addmass` writes it (one entry per oscillation mode, or a whole column from a forced
+//! oscillation run); `sim6dof` reads it into the vehicle's 6×6 added-mass matrix M_A, so the
+//! thesis's loop (its Table 4.8 → trajectories) needs no hand copying.
+//!
+//! Sign convention: an entry's `value` is the entry of **M_A** as it appears on the left-hand
+//! side of the equations of motion, M = M_RB + M_A (Fossen). It is minus the SNAME
+//! hydrodynamic derivative: surge `value = 1.8` kg means X_u̇ = −1.8 kg. Units: kg for
+//! translation–translation, kg·m for translation–rotation, kg·m² for rotation–rotation.
+//!
+//! Example (RON):
+//! ```ron
+//! AddedMassFile(
+//!     schema_version: 1,
+//!     body: "REMUS 100 hull",
+//!     rho: 1030.0,
+//!     reference_point: (0.0, 0.0, 0.0),
+//!     entries: [
+//!         Entry(row: Surge, col: Surge, value: 1.05, uncertainty: Some(0.02), method: "free oscillation"),
+//!     ],
+//!     runs: [],
+//! )
+//! ```
+
+use casefile::{CaseError, FieldError};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The schema version this crate writes and reads.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// A rigid-body degree of freedom, in SNAME order (body axes: x forward, y starboard, z down).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Dof {
+    Surge,
+    Sway,
+    Heave,
+    Roll,
+    Pitch,
+    Yaw,
+}
+
+impl Dof {
+    /// All six, in the order of ν = [u v w p q r].
+    pub const ALL: [Dof; 6] = [
+        Dof::Surge,
+        Dof::Sway,
+        Dof::Heave,
+        Dof::Roll,
+        Dof::Pitch,
+        Dof::Yaw,
+    ];
+
+    /// Index into ν = [u v w p q r].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Rotation (roll, pitch, yaw) rather than translation.
+    pub fn is_angular(self) -> bool {
+        self.index() >= 3
+    }
+
+    /// SNAME name of the force/moment component (X, Y, Z, K, M, N).
+    pub fn force_letter(self) -> char {
+        ['X', 'Y', 'Z', 'K', 'M', 'N'][self.index()]
+    }
+
+    /// SNAME name of the velocity component (u, v, w, p, q, r).
+    pub fn velocity_letter(self) -> char {
+        ['u', 'v', 'w', 'p', 'q', 'r'][self.index()]
+    }
+}
+
+/// Units of the M_A entry in row `row`, column `col`.
+pub fn units(row: Dof, col: Dof) -> &'static str {
+    match (row.is_angular(), col.is_angular()) {
+        (false, false) => "kg",
+        (true, true) => "kg·m²",
+        _ => "kg·m",
+    }
+}
+
+/// One entry of M_A.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Entry {
+    pub row: Dof,
+    pub col: Dof,
+    /// Entry of M_A (minus the SNAME derivative).
+    pub value: f64,
+    /// One standard uncertainty, same units, where known.
+    #[serde(default)]
+    pub uncertainty: Option<f64>,
+    /// How it was obtained ("free oscillation", "forced oscillation", "grid extrapolation" …).
+    #[serde(default)]
+    pub method: String,
+}
+
+/// Details of one free-oscillation run behind an entry (thesis §3.2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OscillationRun {
+    pub mode: Dof,
+    /// Virtual mass [kg] or inertia [kg·m²].
+    pub virtual_mass: f64,
+    /// Spring constant [N/m] or [N·m/rad].
+    pub spring: f64,
+    /// Initial excitation e_i [m] or [rad].
+    pub excitation: f64,
+    /// Period in vacuum 2π√(m/k) [s].
+    pub t_vacuum: f64,
+    /// Damped period measured in water [s].
+    pub t_water: f64,
+    /// Damped angular frequency ω_d [rad/s].
+    pub omega_d: f64,
+    /// Decay rate σ of the envelope e^(−σt) [1/s].
+    pub decay_rate: f64,
+    /// Natural angular frequency √(ω_d² + σ²) [rad/s].
+    pub omega_n: f64,
+    /// Damping ratio ζ = σ/ω_n.
+    pub damping_ratio: f64,
+    /// Equivalent linear damping 2σ(m + m_a) [N·s/m] or [N·m·s/rad].
+    pub linear_damping: f64,
+    /// Added mass from ω_n: k/ω_n² − m.
+    pub added_mass: f64,
+    /// Added mass from ω_d, as the thesis computed it: k/ω_d² − m.
+    pub added_mass_from_damped: f64,
+    /// One standard uncertainty of `added_mass`.
+    pub uncertainty: f64,
+    /// Number of fluid cells.
+    pub cells: usize,
+    /// Time step [s].
+    pub dt: f64,
+    /// Periods simulated.
+    pub periods: f64,
+    /// Wall-clock time [s].
+    pub wall_time_s: f64,
+}
+
+/// The results file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AddedMassFile {
+    pub schema_version: u32,
+    /// What body this is ("sphere R = 0.31 m", "REMUS 100 hull").
+    pub body: String,
+    /// Fluid density the values were computed for [kg/m³].
+    pub rho: f64,
+    /// Point about which the rotational entries are taken, in body axes [m].
+    pub reference_point: [f64; 3],
+    pub entries: Vec<Entry>,
+    #[serde(default)]
+    pub runs: Vec<OscillationRun>,
+}
+
+impl AddedMassFile {
+    /// An empty file for `body`.
+    pub fn new(body: impl Into<String>, rho: f64, reference_point: [f64; 3]) -> Self {
+        Self {
+            schema_version: SCHEMA_VERSION,
+            body: body.into(),
+            rho,
+            reference_point,
+            entries: Vec::new(),
+            runs: Vec::new(),
+        }
+    }
+
+    /// Set (or replace) entry (row, col).
+    pub fn set(&mut self, entry: Entry) {
+        self.entries
+            .retain(|e| !(e.row == entry.row && e.col == entry.col));
+        self.entries.push(entry);
+    }
+
+    /// The entry (row, col), if present.
+    pub fn get(&self, row: Dof, col: Dof) -> Option<&Entry> {
+        self.entries.iter().find(|e| e.row == row && e.col == col)
+    }
+
+    /// Check the contents; the error names the offending field.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        if self.schema_version != SCHEMA_VERSION {
+            return Err(FieldError::new(
+                "schema_version",
+                format!(
+                    "this build reads version {SCHEMA_VERSION}, file has {}",
+                    self.schema_version
+                ),
+            ));
+        }
+        casefile::require_positive("rho", self.rho)?;
+        for (i, p) in self.reference_point.iter().enumerate() {
+            casefile::require_finite(&format!("reference_point[{i}]"), *p)?;
+        }
+        for (i, e) in self.entries.iter().enumerate() {
+            casefile::require_finite(&format!("entries[{i}].value"), e.value)?;
+            if let Some(u) = e.uncertainty {
+                if !(u.is_finite() && u >= 0.0) {
+                    return Err(FieldError::new(
+                        format!("entries[{i}].uncertainty"),
+                        format!("must be finite and ≥ 0, got {u}"),
+                    ));
+                }
+            }
+            if self.entries[..i]
+                .iter()
+                .any(|o| o.row == e.row && o.col == e.col)
+            {
+                return Err(FieldError::new(
+                    format!("entries[{i}]"),
+                    format!("duplicate entry ({:?}, {:?})", e.row, e.col),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Read and validate a file.
+    pub fn load(path: &Path) -> Result<Self, CaseError> {
+        let file: Self = casefile::load(path)?;
+        file.validate().map_err(|e| e.in_file(path))?;
+        Ok(file)
+    }
+
+    /// Write the file atomically.
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        let text = casefile::to_ron(self).map_err(std::io::Error::other)?;
+        casefile::write_atomic(path, text.as_bytes())
+    }
+
+    /// The entries as a 6×6 M_A matrix, row-major, zero where absent.
+    pub fn matrix(&self) -> [[f64; 6]; 6] {
+        let mut m = [[0.0; 6]; 6];
+        for e in &self.entries {
+            m[e.row.index()][e.col.index()] = e.value;
+        }
+        m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_through_disk() {
+        let mut f = AddedMassFile::new("sphere", 1000.0, [0.0; 3]);
+        f.set(Entry {
+            row: Dof::Surge,
+            col: Dof::Surge,
+            value: 62.4,
+            uncertainty: Some(0.1),
+            method: "test".into(),
+        });
+        f.set(Entry {
+            row: Dof::Heave,
+            col: Dof::Pitch,
+            value: -1.93,
+            uncertainty: None,
+            method: "test".into(),
+        });
+        let dir = std::env::temp_dir().join(format!("amfile-test-{}", std::process::id()));
+        let path = dir.join("am.ron");
+        f.save(&path).unwrap();
+        let g = AddedMassFile::load(&path).unwrap();
+        assert_eq!(f, g);
+        assert_eq!(g.matrix()[2][4], -1.93);
+        assert_eq!(g.matrix()[0][0], 62.4);
+        std::fs::remove_dir_all(dir).ok();
+    }
+
+    #[test]
+    fn duplicate_and_bad_values_are_named() {
+        let mut f = AddedMassFile::new("x", 1000.0, [0.0; 3]);
+        let e = Entry {
+            row: Dof::Sway,
+            col: Dof::Sway,
+            value: 1.0,
+            uncertainty: None,
+            method: String::new(),
+        };
+        f.entries.push(e.clone());
+        f.entries.push(e);
+        assert_eq!(f.validate().unwrap_err().field, "entries[1]");
+        f.entries.pop();
+        f.rho = -1.0;
+        assert_eq!(f.validate().unwrap_err().field, "rho");
+    }
+}

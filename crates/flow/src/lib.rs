@@ -1,0 +1,2 @@
+//! Cartesian-grid incompressible Navier–Stokes with an immersed moving body.
+pub mod poisson;

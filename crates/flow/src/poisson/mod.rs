@@ -1,0 +1,73 @@
+//! Pressure Poisson equation on a tensor-product stretched grid with face coefficients.
+//!
+//! The operator, for cell c with faces f and neighbours nb(f):
+//!
+//! ```text
+//! (A p)_c = Σ_f β_f · (area_f / dist_f) · (p_nb(f) − p_c)
+//! ```
+//!
+//! β_f ∈ [0, 1] is the face's fluid fraction (aperture) given by the caller; area_f the face
+//! area; dist_f the distance between the two cell centres, or half the cell width at a
+//! Dirichlet boundary face (where p_nb = 0). Neumann boundary faces (symmetry planes, walls)
+//! contribute nothing. A is symmetric negative semi-definite. Cells whose faces all have
+//! β = 0 (inside the body) are inactive: their p is set to 0.
+//!
+//! Layout (no ghost cells): cell (i, j, k) at `i + nx·(j + ny·k)`; x-faces at
+//! `i + (nx+1)·(j + ny·k)` with i in 0..=nx (face i lies between cells i−1 and i); y-faces at
+//! `i + nx·(j + (ny+1)·k)`; z-faces at `i + nx·(j + ny·k)` with k in 0..=nz.
+
+mod pcg;
+
+pub use pcg::Poisson;
+
+use serde::{Deserialize, Serialize};
+
+/// Boundary condition on one side of the box, for the pressure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Boundary {
+    /// Zero normal gradient (symmetry plane, wall).
+    Neumann,
+    /// p = 0 on the boundary face (far field).
+    Dirichlet,
+}
+
+/// Shape of the Poisson problem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoissonGrid {
+    /// Cells per direction.
+    pub n: [usize; 3],
+    /// Cell widths per direction (`widths[d].len() == n[d]`).
+    pub widths: [Vec<f64>; 3],
+    /// `boundary[d][0]` at the low side of direction d, `[d][1]` at the high side.
+    pub boundary: [[Boundary; 2]; 3],
+}
+
+impl PoissonGrid {
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.n[0] * self.n[1] * self.n[2]
+    }
+
+    /// Number of faces normal to direction d.
+    pub fn faces(&self, d: usize) -> usize {
+        let mut m = self.n;
+        m[d] += 1;
+        m[0] * m[1] * m[2]
+    }
+}
+
+/// Outcome of a solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveStats {
+    pub iterations: usize,
+    /// ‖rhs − A p‖₂ / ‖rhs‖₂ at exit.
+    pub rel_residual: f64,
+}
+
+/// A solve that did not converge.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("pressure solve did not converge: relative residual {rel_residual:.3e} after {iterations} iterations")]
+pub struct PoissonError {
+    pub iterations: usize,
+    pub rel_residual: f64,
+}
