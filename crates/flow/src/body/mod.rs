@@ -1,0 +1,1 @@
+//! Bodies: signed-distance shapes and their face/cell fluid fractions.
