@@ -74,7 +74,10 @@ impl std::error::Error for FieldError {}
 /// Check that `value` is finite and strictly positive, naming `field` otherwise.
 pub fn require_positive(field: &str, value: f64) -> Result<(), FieldError> {
     if !value.is_finite() {
-        return Err(FieldError::new(field, format!("must be finite, got {value}")));
+        return Err(FieldError::new(
+            field,
+            format!("must be finite, got {value}"),
+        ));
     }
     if value <= 0.0 {
         return Err(FieldError::new(field, format!("must be > 0, got {value}")));
@@ -87,7 +90,10 @@ pub fn require_finite(field: &str, value: f64) -> Result<(), FieldError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(FieldError::new(field, format!("must be finite, got {value}")))
+        Err(FieldError::new(
+            field,
+            format!("must be finite, got {value}"),
+        ))
     }
 }
 

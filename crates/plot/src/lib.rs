@@ -68,7 +68,11 @@ pub struct Chart {
 }
 
 impl Chart {
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
         Self {
             title: title.into(),
             x_label: x_label.into(),
@@ -108,7 +112,11 @@ fn bounds(chart: &Chart) -> ((f64, f64), (f64, f64)) {
             return (0.0, 1.0);
         }
         let span = r.1 - r.0;
-        let m = if span > 0.0 { 0.05 * span } else { 0.5 * r.0.abs().max(1e-3) };
+        let m = if span > 0.0 {
+            0.05 * span
+        } else {
+            0.5 * r.0.abs().max(1e-3)
+        };
         (r.0 - m, r.1 + m)
     };
     let xr = if chart.log_x && x.0.is_finite() {
@@ -122,6 +130,20 @@ fn bounds(chart: &Chart) -> ((f64, f64), (f64, f64)) {
         }
     };
     (xr, pad(y))
+}
+
+/// Short tick labels: plain decimals for moderate magnitudes, exponent form otherwise.
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if !(1e-3..1e5).contains(&a) {
+        format!("{v:.0e}")
+    } else {
+        let s = format!("{v:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    }
 }
 
 fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart: &Chart) -> Result<(), String>
@@ -141,6 +163,11 @@ where
         ($ctx:expr) => {{
             let mut ctx = $ctx;
             ctx.configure_mesh()
+                .light_line_style(RGBColor(235, 235, 235))
+                .x_labels(8)
+                .y_labels(8)
+                .x_label_formatter(&|x: &f64| tick(*x))
+                .y_label_formatter(&|y: &f64| tick(*y))
                 .x_desc(chart.x_label.as_str())
                 .y_desc(chart.y_label.as_str())
                 .label_style(("sans-serif", 14))
@@ -187,7 +214,11 @@ where
     Ok(())
 }
 
-fn render<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, charts: &[Chart], cols: usize) -> Result<(), String>
+fn render<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    charts: &[Chart],
+    cols: usize,
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -203,7 +234,12 @@ where
 
 /// Write `charts` as a grid with `cols` columns to `<stem>.png` and `<stem>.svg`.
 /// Each panel is `panel_px` (width, height) pixels.
-pub fn save_panels(stem: &Path, charts: &[Chart], cols: usize, panel_px: (u32, u32)) -> Result<(), PlotError> {
+pub fn save_panels(
+    stem: &Path,
+    charts: &[Chart],
+    cols: usize,
+    panel_px: (u32, u32),
+) -> Result<(), PlotError> {
     register_font();
     let cols = cols.max(1);
     let rows = charts.len().div_ceil(cols).max(1) as u32;
@@ -218,11 +254,21 @@ pub fn save_panels(stem: &Path, charts: &[Chart], cols: usize, panel_px: (u32, u
     }
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
-    render(BitMapBackend::new(&png, size).into_drawing_area(), charts, cols).map_err(|message| PlotError {
+    render(
+        BitMapBackend::new(&png, size).into_drawing_area(),
+        charts,
+        cols,
+    )
+    .map_err(|message| PlotError {
         path: png.clone(),
         message,
     })?;
-    render(SVGBackend::new(&svg, size).into_drawing_area(), charts, cols).map_err(|message| PlotError {
+    render(
+        SVGBackend::new(&svg, size).into_drawing_area(),
+        charts,
+        cols,
+    )
+    .map_err(|message| PlotError {
         path: svg.clone(),
         message,
     })?;
@@ -242,7 +288,9 @@ mod tests {
     fn writes_png_and_svg() {
         let dir = std::env::temp_dir().join(format!("plot-test-{}", std::process::id()));
         let stem = dir.join("sine");
-        let pts: Vec<(f64, f64)> = (0..200).map(|i| (i as f64 * 0.05, (i as f64 * 0.05).sin())).collect();
+        let pts: Vec<(f64, f64)> = (0..200)
+            .map(|i| (i as f64 * 0.05, (i as f64 * 0.05).sin()))
+            .collect();
         let c = Chart::new("sine", "t [s]", "x [m]").with(Series::line("sin t", pts.clone()));
         let mut d = Chart::new("depth", "t [s]", "z [m]").with(Series::markers("pts", pts));
         d.invert_y = true;
