@@ -16,7 +16,14 @@
 //! `i + (nx+1)·(j + ny·k)` with i in 0..=nx (face i lies between cells i−1 and i); y-faces at
 //! `i + nx·(j + (ny+1)·k)`; z-faces at `i + nx·(j + ny·k)` with k in 0..=nz.
 
+mod dense;
+mod level;
+mod multigrid;
 mod pcg;
+mod reduce;
+mod smoother;
+#[cfg(test)]
+mod tests;
 
 pub use pcg::Poisson;
 
