@@ -157,29 +157,220 @@ fn poisson_iteration_table() {
     }
 }
 
-#[test]
-#[ignore = "experiment"]
-fn poisson_experiment() {
-    let r: f64 = std::env::var("R")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1.1);
-    let axes: usize = std::env::var("AXES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(3);
-    for n in [32, 64] {
-        let ws = stretched_widths(n / 2, n / 2, 2.0 / n as f64, r);
-        let wu = vec![2.0 / n as f64; n];
-        let mut g = octant_grid(ws.clone());
-        for d in axes..3 {
-            g.widths[d] = wu.clone();
-        }
-        let beta = ones(&g);
-        let mut solver = Poisson::new(g.clone(), [&beta[0], &beta[1], &beta[2]]);
-        let rhs = random_rhs(g.cells());
-        let mut p = vec![0.0; g.cells()];
-        let stats = solver.solve(&rhs, &mut p, 1e-8, 400);
-        println!("r {r} axes {axes} n {n}: {stats:?}");
+/// Manufactured solution p = Π_d cos(a_d x_d) on a smoothly stretched grid of n³ cells
+/// (uniform core [0,1] with n/2 cells, then n/2 cells growing by 1.1^(16/n): the same
+/// mapping x(ξ) resolved ever finer). Dirichlet far sides: a_d = π/(2L_d) (p'(0) = 0,
+/// p(L) = 0); all Neumann: a_d = π/L_d. Returns the max-norm error and the iterations.
+fn manufactured_error(n: usize, dirichlet: bool) -> (f64, usize) {
+    let ratio = 1.1f64.powf(16.0 / n as f64);
+    let mut g = octant_grid(stretched_widths(n / 2, n / 2, 2.0 / n as f64, ratio));
+    if !dirichlet {
+        g.boundary = [[Boundary::Neumann; 2]; 3];
     }
+    let xf = faces_pos(&g);
+    let a: Vec<f64> = (0..3)
+        .map(|d| {
+            let l = xf[d][g.n[d]];
+            if dirichlet {
+                std::f64::consts::FRAC_PI_2 / l
+            } else {
+                std::f64::consts::PI / l
+            }
+        })
+        .collect();
+    let lap = -(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    let [nx, ny, nz] = g.n;
+    let mut rhs = vec![0.0; g.cells()];
+    let mut exact = vec![0.0; g.cells()];
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                let idx = [i, j, k];
+                let c = i + nx * (j + ny * k);
+                let (mut integral, mut centre) = (1.0, 1.0);
+                for d in 0..3 {
+                    let (x0, x1) = (xf[d][idx[d]], xf[d][idx[d] + 1]);
+                    integral *= ((a[d] * x1).sin() - (a[d] * x0).sin()) / a[d];
+                    centre *= (a[d] * 0.5 * (x0 + x1)).cos();
+                }
+                // The operator is in volume-integrated form: rhs = ∫_cell ∇²p dV, exactly.
+                rhs[c] = lap * integral;
+                exact[c] = centre;
+            }
+        }
+    }
+    let ones = ones(&g);
+    let mut solver = Poisson::new(g.clone(), [&ones[0], &ones[1], &ones[2]]);
+    let mut p = vec![0.0; g.cells()];
+    let stats = solver.solve(&rhs, &mut p, 1e-10, 100).expect("converges");
+    let err = if dirichlet {
+        p.iter()
+            .zip(&exact)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+    } else {
+        // Defined up to a constant: the max-norm error for the best constant.
+        let (lo, hi) = p
+            .iter()
+            .zip(&exact)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (a, b)| {
+                (lo.min(a - b), hi.max(a - b))
+            });
+        0.5 * (hi - lo)
+    };
+    (err, stats.iterations)
+}
+
+#[test]
+fn poisson_manufactured_solution_second_order_on_stretched_grid() {
+    // Cell-centred finite volumes on a smooth non-uniform mapping: the local truncation
+    // error is only first order where the cell centre is off the midpoint of its
+    // neighbours, but the error is second order (supraconvergence), as is the half-cell
+    // Dirichlet closure, so the observed order must approach 2.
+    // Symmetry + Dirichlet far field (the flow solver's case): measured 2.07, 2.04 → ≥ 1.8.
+    // All Neumann (a full half-wave: largest curvature at both ends, in the stretched
+    // cells): measured 1.73, 1.77 and 1.85 for 64→128 (slowly approaching 2, pre-asymptotic)
+    // → ≥ 1.7; a first-order scheme would give ≈ 1 and fail both.
+    for (dirichlet, min_order) in [(true, 1.8), (false, 1.7)] {
+        let e: Vec<(f64, usize)> = [16, 32, 64]
+            .iter()
+            .map(|&n| manufactured_error(n, dirichlet))
+            .collect();
+        let order_fine = (e[1].0 / e[2].0).log2();
+        let order_coarse = (e[0].0 / e[1].0).log2();
+        println!("dirichlet {dirichlet}: errors {e:?}, orders {order_coarse:.3} {order_fine:.3}");
+        assert!(
+            order_fine >= min_order && order_coarse >= min_order,
+            "dirichlet {dirichlet}: {e:?}"
+        );
+    }
+}
+
+#[test]
+fn poisson_singular_neumann_with_body() {
+    // All sides Neumann, sphere inside: rhs with zero sum over active cells (a compatible
+    // problem); the solution must converge, and come back with zero mean over active cells.
+    let (mut g, beta) = case(Case::StretchedSphere, 32);
+    g.boundary = [[Boundary::Neumann; 2]; 3];
+    let mut solver = Poisson::new(g.clone(), [&beta[0], &beta[1], &beta[2]]);
+    let mut rhs = random_rhs(g.cells());
+    let active: Vec<bool> = (0..g.cells()).map(|c| solver.is_active(c)).collect();
+    let n_active = active.iter().filter(|a| **a).count() as f64;
+    let mean = rhs
+        .iter()
+        .zip(&active)
+        .filter(|(_, a)| **a)
+        .map(|(v, _)| v)
+        .sum::<f64>()
+        / n_active;
+    for (v, a) in rhs.iter_mut().zip(&active) {
+        *v = if *a { *v - mean } else { 0.0 };
+    }
+    let mut p = vec![0.0; g.cells()];
+    let stats = solver.solve(&rhs, &mut p, 1e-8, 100).expect("converges");
+    let mut ap = vec![0.0; g.cells()];
+    solver.apply(&p, &mut ap);
+    let rr: f64 = (0..g.cells())
+        .filter(|c| active[*c])
+        .map(|c| (rhs[c] - ap[c]).powi(2))
+        .sum();
+    let bb: f64 = rhs.iter().map(|v| v * v).sum();
+    assert!(
+        (rr / bb).sqrt() < 2e-8,
+        "true residual {:e}",
+        (rr / bb).sqrt()
+    );
+    let p_mean = p
+        .iter()
+        .zip(&active)
+        .filter(|(_, a)| **a)
+        .map(|(v, _)| v)
+        .sum::<f64>()
+        / n_active;
+    let p_max = p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(
+        p_mean.abs() < 1e-12 * p_max,
+        "mean {p_mean:e} vs max {p_max:e}"
+    );
+    assert!(stats.iterations <= 30, "{stats:?}");
+}
+
+#[test]
+fn poisson_odd_sizes_and_mixed_boundaries() {
+    // Odd counts (a coarse cell covering one fine cell), a direction too short to coarsen,
+    // one Dirichlet side only.
+    let g = PoissonGrid {
+        n: [37, 20, 3],
+        widths: [
+            stretched_widths(20, 17, 0.05, 1.1),
+            vec![0.05; 20],
+            vec![0.07; 3],
+        ],
+        boundary: [
+            [Boundary::Neumann, Boundary::Dirichlet],
+            [Boundary::Neumann, Boundary::Neumann],
+            [Boundary::Neumann, Boundary::Neumann],
+        ],
+    };
+    let beta = ones(&g);
+    let mut solver = Poisson::new(g.clone(), [&beta[0], &beta[1], &beta[2]]);
+    let rhs = random_rhs(g.cells());
+    let mut p = vec![0.0; g.cells()];
+    let stats = solver.solve(&rhs, &mut p, 1e-8, 100).expect("converges");
+    let mut ap = vec![0.0; g.cells()];
+    solver.apply(&p, &mut ap);
+    let rr: f64 = rhs.iter().zip(&ap).map(|(b, a)| (b - a).powi(2)).sum();
+    let bb: f64 = rhs.iter().map(|v| v * v).sum();
+    assert!(
+        (rr / bb).sqrt() < 2e-8 && stats.iterations <= 30,
+        "{stats:?}"
+    );
+}
+
+#[test]
+fn poisson_vcycle_is_symmetric() {
+    // CG needs a symmetric preconditioner: ⟨V r₁, r₂⟩ = ⟨r₁, V r₂⟩ up to round-off.
+    let (g, beta) = case(Case::StretchedSphere, 32);
+    let mut solver = Poisson::new(g.clone(), [&beta[0], &beta[1], &beta[2]]);
+    let r1 = random_rhs(g.cells());
+    let r2: Vec<f64> = random_rhs(2 * g.cells())[g.cells()..].to_vec();
+    let (mut z1, mut z2) = (vec![0.0; g.cells()], vec![0.0; g.cells()]);
+    solver.vcycle(&r1, &mut z1);
+    solver.vcycle(&r2, &mut z2);
+    let a: f64 = z1.iter().zip(&r2).map(|(x, y)| x * y).sum();
+    let b: f64 = r1.iter().zip(&z2).map(|(x, y)| x * y).sum();
+    let scale: f64 = z1.iter().zip(&r1).map(|(x, y)| (x * y).abs()).sum();
+    assert!(
+        (a - b).abs() <= 1e-12 * scale,
+        "⟨Vr1,r2⟩ = {a:e}, ⟨r1,Vr2⟩ = {b:e}"
+    );
+    assert!(
+        z1.iter().zip(&r1).map(|(x, y)| x * y).sum::<f64>() > 0.0,
+        "positive"
+    );
+}
+
+#[test]
+fn poisson_bit_identical_on_1_and_2_threads() {
+    let (g, beta) = case(Case::StretchedSphere, 48);
+    let rhs = random_rhs(g.cells());
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("thread pool");
+        pool.install(|| {
+            let mut solver = Poisson::new(g.clone(), [&beta[0], &beta[1], &beta[2]]);
+            let mut p = vec![0.0; g.cells()];
+            let stats = solver.solve(&rhs, &mut p, 1e-8, 100).expect("converges");
+            (p, stats)
+        })
+    };
+    let (p1, s1) = run(1);
+    let (p2, s2) = run(2);
+    assert_eq!(s1.iterations, s2.iterations);
+    assert_eq!(s1.rel_residual.to_bits(), s2.rel_residual.to_bits());
+    assert!(
+        p1.iter().zip(&p2).all(|(a, b)| a.to_bits() == b.to_bits()),
+        "p differs between 1 and 2 threads"
+    );
 }
