@@ -1,0 +1,467 @@
+//! The oscillation case file (RON), its validation and the quantities derived from it.
+//!
+//! ```ron
+//! Case(
+//!     body: Sphere(radius: 0.31),
+//!     fluid: (rho: 1000.0, nu: 1.0e-6),
+//!     mode: Surge,
+//!     mass: Value(120.0),          // or Auto
+//!     spring: Value(17280.0),      // or Auto (needs target_period)
+//!     excitation: 0.05,            // e_i [m] or [rad], thesis eq. 3.2.5
+//!     grid: (resolution: CellsPerLength(32.0), far_field: 3.1, stretch: 1.06,
+//!            symmetry: (false, true, true)),
+//!     time_step: (steps_per_period: 52.0),
+//!     periods: 3.0,
+//! )
+//! ```
+
+use crate::reference;
+use amfile::Dof;
+use casefile::{require_finite, require_positive, FieldError};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+pub use crate::shape::Shape;
+
+/// Fewest time steps per vacuum period a case may ask for (the trapezoidal rule's period
+/// error at 20 steps is 0.8 %; below that the phase-error correction dominates the answer).
+pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
+
+/// A free-oscillation case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Name used for out/<name>/ (default: the file's stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Body shape, body-frame coordinates [m].
+    pub body: Shape,
+    /// Pivot of rotation and centre of the grid's uniform region, body frame [m].
+    #[serde(default)]
+    pub pivot: [f64; 3],
+    pub fluid: FluidSpec,
+    /// Oscillation mode: Surge/Sway/Heave on a linear spring, Roll/Pitch/Yaw on a torsional
+    /// spring about the pivot.
+    pub mode: Dof,
+    /// Virtual mass [kg] (or inertia [kg·m²] for a rotation).
+    pub mass: Amount,
+    /// Spring constant [N/m] (or [N·m/rad]).
+    pub spring: Amount,
+    /// Water period aimed at by `spring: Auto` [s].
+    #[serde(default)]
+    pub target_period: Option<f64>,
+    /// Initial excitation e_i [m] or [rad]: the body starts e_i from the spring's equilibrium
+    /// (thesis eq. 3.2.5, F = −k (P + e_i)).
+    pub excitation: f64,
+    pub grid: GridCase,
+    #[serde(default)]
+    pub time_step: TimeStep,
+    /// Duration in expected water periods (from the reference or estimated added mass).
+    pub periods: f64,
+    #[serde(default)]
+    pub turbulence: TurbulenceCase,
+    #[serde(default)]
+    pub wall: WallCase,
+}
+
+/// Fluid properties.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSpec {
+    /// Density [kg/m³].
+    pub rho: f64,
+    /// Kinematic viscosity [m²/s]; 0 = inviscid (the potential-flow comparison).
+    pub nu: f64,
+}
+
+/// A value given in the file, or chosen by the program.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Amount {
+    Value(f64),
+    /// Mass: the expected added mass (sensitivity factor 2(m + m_a)/m_a = 4).
+    /// Spring: the one that gives `target_period` in water.
+    Auto,
+}
+
+/// Grid: resolution near the body, uniform region, stretching to the far field.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridCase {
+    pub resolution: Resolution,
+    /// Half-extent of the uniform-cell box about the pivot [m] (default: the body's
+    /// half-extent plus a margin of max(1.5 × amplitude, 4 cells, 10 % of the body length)).
+    #[serde(default)]
+    pub uniform_half_size: Option<[f64; 3]>,
+    /// Distance from the pivot to each far boundary [m].
+    pub far_field: f64,
+    /// Geometric growth ratio per cell beyond the uniform box (1 < r ≤ 1.1).
+    #[serde(default = "default_stretch")]
+    pub stretch: f64,
+    /// Mirror planes x=0 / y=0 / z=0 through the pivot (keep the + half).
+    #[serde(default)]
+    pub symmetry: [bool; 3],
+}
+
+fn default_stretch() -> f64 {
+    1.05
+}
+
+/// Cell size near the body.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Resolution {
+    /// Cells across the body's largest dimension.
+    CellsPerLength(f64),
+    /// Cell size [m].
+    H(f64),
+}
+
+/// Time-step rule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeStep {
+    /// Δt = T_vacuum / steps_per_period. Default 52 (the team's T/52 rule). Note the thesis's
+    /// Table 3.1 case 3 is ωΔt = π/52, i.e. Δt = T/104.8; the trapezoidal phase error is
+    /// corrected exactly in the results either way.
+    pub steps_per_period: f64,
+}
+
+impl Default for TimeStep {
+    fn default() -> Self {
+        Self {
+            steps_per_period: 52.0,
+        }
+    }
+}
+
+/// Turbulence model (mirrors `flow::Turbulence`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum TurbulenceCase {
+    #[default]
+    Laminar,
+    Smagorinsky {
+        cs: f64,
+    },
+}
+
+/// Wall condition on the body (mirrors `flow::Wall`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum WallCase {
+    #[default]
+    NoSlip,
+    FreeSlip,
+}
+
+/// Everything a run needs, derived from a valid case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setup {
+    pub mode: Dof,
+    /// Virtual mass or inertia actually used.
+    pub mass: f64,
+    pub spring: f64,
+    pub excitation: f64,
+    /// The spring's equilibrium: the body starts at q = 0, equilibrium at −e_i.
+    pub equilibrium: f64,
+    /// Added mass expected (reference or estimate), and where it came from.
+    pub expected_added_mass: f64,
+    pub expected_source: String,
+    pub t_vacuum: f64,
+    /// Expected water period 2π√((m + m_a,expected)/k).
+    pub t_expected: f64,
+    pub dt: f64,
+    pub steps: u64,
+    /// Largest body dimension [m] (the Reynolds number's length).
+    pub body_length: f64,
+    pub half_extent: [f64; 3],
+    pub grid: GridResolved,
+}
+
+/// Grid parameters in metres (converted 1:1 into `flow::GridSpec`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridResolved {
+    pub h: f64,
+    pub uniform_half_size: [f64; 3],
+    pub far_field: f64,
+    pub stretch: f64,
+    pub symmetry: [bool; 3],
+}
+
+/// Half-extents of the body's bounding box about the body origin [m].
+pub fn half_extent(shape: &Shape) -> [f64; 3] {
+    match shape {
+        Shape::Sphere { radius } => [*radius; 3],
+        Shape::Cuboid { size } => [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0],
+        Shape::Ellipsoid { semi_axes } => *semi_axes,
+    }
+}
+
+impl Case {
+    /// Load and validate a case file; errors name file, line, column or field.
+    pub fn load(path: &std::path::Path) -> Result<(Case, Setup), casefile::CaseError> {
+        let mut case: Case = casefile::load(path)?;
+        if case.name.is_none() {
+            case.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+        }
+        let setup = case.resolve().map_err(|e| e.in_file(path))?;
+        Ok((case, setup))
+    }
+
+    /// The case name (for out/<name>/).
+    pub fn name(&self) -> &str {
+        self.name.as_deref().unwrap_or("case")
+    }
+
+    /// Check the case and derive the run's parameters; the error names the field.
+    pub fn resolve(&self) -> Result<Setup, FieldError> {
+        self.resolve_with(MIN_STEPS_PER_PERIOD)
+    }
+
+    /// As [`Case::resolve`] with a different lower bound on steps per period (the time-step
+    /// study goes down to T/10 on purpose).
+    pub fn resolve_with(&self, min_steps_per_period: f64) -> Result<Setup, FieldError> {
+        require_positive("fluid.rho", self.fluid.rho)?;
+        require_finite("fluid.nu", self.fluid.nu)?;
+        if self.fluid.nu < 0.0 {
+            return Err(FieldError::new(
+                "fluid.nu",
+                format!("must be ≥ 0, got {}", self.fluid.nu),
+            ));
+        }
+        for (i, p) in self.pivot.iter().enumerate() {
+            require_finite(&format!("pivot[{i}]"), *p)?;
+        }
+        let half = half_extent(&self.body);
+        for (i, s) in half.iter().enumerate() {
+            require_positive(&format!("body (half-extent {i})"), *s)?;
+        }
+        // Half-extent about the pivot (the grid is centred there).
+        let half_p: [f64; 3] = std::array::from_fn(|d| half[d] + self.pivot[d].abs());
+        let body_length = 2.0 * half.iter().copied().fold(0.0, f64::max);
+
+        let reference = reference::reference(&self.body, self.mode, self.fluid.rho);
+        let (ma_exp, source) = match &reference {
+            Some(r) => (r.value, r.source.clone()),
+            None => (
+                reference::estimate(half, self.mode, self.fluid.rho),
+                "estimate: bounding-box spheroid".to_string(),
+            ),
+        };
+        let mass = match self.mass {
+            Amount::Value(m) => {
+                require_positive("mass", m)?;
+                m
+            }
+            Amount::Auto => {
+                if ma_exp <= 0.0 {
+                    return Err(FieldError::new(
+                        "mass",
+                        format!(
+                            "Auto needs a positive expected added mass; {source} gives {ma_exp}"
+                        ),
+                    ));
+                }
+                ma_exp
+            }
+        };
+        let spring = match self.spring {
+            Amount::Value(k) => {
+                require_positive("spring", k)?;
+                k
+            }
+            Amount::Auto => {
+                let tp = self.target_period.ok_or_else(|| {
+                    FieldError::new("target_period", "spring: Auto needs target_period [s]")
+                })?;
+                require_positive("target_period", tp)?;
+                (mass + ma_exp.max(0.0)) * (2.0 * PI / tp).powi(2)
+            }
+        };
+        require_finite("excitation", self.excitation)?;
+        if self.excitation == 0.0 {
+            return Err(FieldError::new(
+                "excitation",
+                "must be non-zero (nothing would move)",
+            ));
+        }
+        if self.mode.is_angular() && self.excitation.abs() > PI / 4.0 {
+            return Err(FieldError::new(
+                "excitation",
+                format!(
+                    "{} rad is not a small rotation (limit π/4)",
+                    self.excitation
+                ),
+            ));
+        }
+        require_positive("periods", self.periods)?;
+        if self.periods < 1.5 {
+            return Err(FieldError::new(
+                "periods",
+                format!(
+                    "{} periods: the fit skips the first half period and needs a full cycle after it (≥ 1.5)",
+                    self.periods
+                ),
+            ));
+        }
+        require_positive(
+            "time_step.steps_per_period",
+            self.time_step.steps_per_period,
+        )?;
+        if self.time_step.steps_per_period < min_steps_per_period {
+            return Err(FieldError::new(
+                "time_step.steps_per_period",
+                format!(
+                    "{} steps per period is too coarse (at least {min_steps_per_period})",
+                    self.time_step.steps_per_period
+                ),
+            ));
+        }
+        if let Some(TurbulenceCase::Smagorinsky { cs }) = Some(self.turbulence) {
+            require_positive("turbulence.cs", cs)?;
+        }
+
+        // Grid.
+        let g = &self.grid;
+        let h = match g.resolution {
+            Resolution::CellsPerLength(n) => {
+                require_positive("grid.resolution", n)?;
+                body_length / n
+            }
+            Resolution::H(h) => {
+                require_positive("grid.resolution", h)?;
+                h
+            }
+        };
+        let thinnest = 2.0 * half.iter().copied().fold(f64::INFINITY, f64::min);
+        if thinnest / h < 4.0 {
+            return Err(FieldError::new(
+                "grid.resolution",
+                format!(
+                    "cell size {h:.4} m leaves {:.1} cells across the body's thinnest dimension ({thinnest:.4} m); at least 4",
+                    thinnest / h
+                ),
+            ));
+        }
+        require_finite("grid.stretch", g.stretch)?;
+        if !(g.stretch > 1.0 && g.stretch <= 1.1) {
+            return Err(FieldError::new(
+                "grid.stretch",
+                format!("must lie in (1, 1.1], got {}", g.stretch),
+            ));
+        }
+        // Amplitude of the body surface's motion relative to the fluid far away: the vorticity
+        // it sheds sweeps that far relative to the (body-fixed) grid.
+        let amplitude = if self.mode.is_angular() {
+            self.excitation.abs() * (0..3).map(|d| half_p[d]).fold(0.0, f64::max)
+        } else {
+            self.excitation.abs()
+        };
+        let uniform = match g.uniform_half_size {
+            Some(u) => {
+                for (i, x) in u.iter().enumerate() {
+                    require_positive(&format!("grid.uniform_half_size[{i}]"), *x)?;
+                }
+                u
+            }
+            None => {
+                let margin = (1.5 * amplitude).max(4.0 * h).max(0.1 * body_length);
+                std::array::from_fn(|d| half_p[d] + margin)
+            }
+        };
+        require_positive("grid.far_field", g.far_field)?;
+        for d in 0..3 {
+            if half_p[d] >= g.far_field {
+                return Err(FieldError::new(
+                    "grid.far_field",
+                    format!(
+                        "the body (half-extent {:.4} m about the pivot along axis {d}) is larger than the domain (far field {:.4} m)",
+                        half_p[d], g.far_field
+                    ),
+                ));
+            }
+            if half_p[d] + 2.0 * h > uniform[d] {
+                return Err(FieldError::new(
+                    format!("grid.uniform_half_size[{d}]"),
+                    format!(
+                        "{:.4} m does not contain the body (half-extent {:.4} m about the pivot) plus two cells",
+                        uniform[d], half_p[d]
+                    ),
+                ));
+            }
+            if uniform[d] > g.far_field {
+                return Err(FieldError::new(
+                    "grid.far_field",
+                    format!(
+                        "{:.4} m is inside the uniform region (half-size {:.4} m along axis {d})",
+                        g.far_field, uniform[d]
+                    ),
+                ));
+            }
+        }
+        // The excitation must fit in the uniform-grid region around the body.
+        let room = (0..3)
+            .map(|d| uniform[d] - half_p[d])
+            .fold(f64::INFINITY, f64::min);
+        if amplitude > room {
+            return Err(FieldError::new(
+                "excitation",
+                format!(
+                    "amplitude {amplitude:.4} m is larger than the uniform-grid region around the body ({room:.4} m of uniform cells beyond it)"
+                ),
+            ));
+        }
+        // Mirror planes must be symmetry planes of the motion: translation along axis a keeps
+        // the planes normal to the other axes; rotation about axis a keeps only the plane
+        // normal to a.
+        let axis = self.mode.index() % 3;
+        for d in 0..3 {
+            if g.symmetry[d] {
+                let ok = if self.mode.is_angular() {
+                    d == axis
+                } else {
+                    d != axis
+                };
+                if !ok {
+                    return Err(FieldError::new(
+                        "grid.symmetry",
+                        format!(
+                            "a mirror plane normal to axis {d} is not a symmetry plane of {:?} motion",
+                            self.mode
+                        ),
+                    ));
+                }
+                if self.pivot[d] != 0.0 {
+                    return Err(FieldError::new(
+                        "grid.symmetry",
+                        format!("mirror plane {d} needs pivot[{d}] = 0 (the body is centred on the origin)"),
+                    ));
+                }
+            }
+        }
+
+        let t_vacuum = 2.0 * PI * (mass / spring).sqrt();
+        let t_expected = 2.0 * PI * ((mass + ma_exp.max(0.0)) / spring).sqrt();
+        let dt = t_vacuum / self.time_step.steps_per_period;
+        let steps = (self.periods * t_expected / dt).ceil() as u64;
+        Ok(Setup {
+            mode: self.mode,
+            mass,
+            spring,
+            excitation: self.excitation,
+            equilibrium: -self.excitation,
+            expected_added_mass: ma_exp,
+            expected_source: source,
+            t_vacuum,
+            t_expected,
+            dt,
+            steps,
+            body_length,
+            half_extent: half,
+            grid: GridResolved {
+                h,
+                uniform_half_size: uniform,
+                far_field: g.far_field,
+                stretch: g.stretch,
+                symmetry: g.symmetry,
+            },
+        })
+    }
+}
