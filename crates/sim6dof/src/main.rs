@@ -1,0 +1,210 @@
+//! `sim6dof fly [SCENARIO] [--out DIR]` and `sim6dof tabulate VEHICLE --out table.csv`.
+
+use clap::{Parser, Subcommand};
+use sim6dof::models::ForceModel;
+use sim6dof::{SimError, Vehicle};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "sim6dof",
+    version,
+    about = "6DOF underwater-vehicle simulator (REMUS 100)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Fly a scenario (default: the built-in REMUS 100 case 1).
+    Fly {
+        /// Scenario RON file.
+        scenario: Option<PathBuf>,
+        /// Output folder (default out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Sample a vehicle's force model onto a table grid and write the CSV.
+    Tabulate {
+        /// Vehicle RON file.
+        vehicle: PathBuf,
+        /// CSV file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Speeds [m/s], comma-separated, or start:stop:step.
+        #[arg(long, default_value = "1.0,1.5,2.0", allow_hyphen_values = true)]
+        speeds: String,
+        /// Angles of attack [deg].
+        #[arg(long, default_value = "-11:11:1", allow_hyphen_values = true)]
+        alpha_deg: String,
+        /// Sideslip angles [deg].
+        #[arg(long, default_value = "-5,0,5", allow_hyphen_values = true)]
+        beta_deg: String,
+        /// Elevator deflections [deg].
+        #[arg(long, default_value = "-4,0,4", allow_hyphen_values = true)]
+        elevator_deg: String,
+        /// Rudder deflections [deg].
+        #[arg(long, default_value = "0", allow_hyphen_values = true)]
+        rudder_deg: String,
+        /// Reference area S_ref [m²] (default: REMUS 100 frontal area π·0.191²/4).
+        #[arg(long, default_value_t = 0.028652)]
+        s_ref: f64,
+        /// Reference length L_ref [m] (default: REMUS 100 length).
+        #[arg(long, default_value_t = 1.33)]
+        l_ref: f64,
+    },
+}
+
+fn parse_list(name: &str, s: &str) -> Result<Vec<f64>, String> {
+    let bad = |m: &str| format!("--{name} `{s}`: {m}");
+    let parts: Vec<&str> = s.split(':').collect();
+    let v = if parts.len() == 3 {
+        let n: Vec<f64> = parts
+            .iter()
+            .map(|p| p.trim().parse::<f64>().map_err(|_| bad("not a number")))
+            .collect::<Result<_, _>>()?;
+        if !(n[2] > 0.0) || n[1] < n[0] {
+            return Err(bad("start:stop:step needs step > 0 and stop ≥ start"));
+        }
+        let count = ((n[1] - n[0]) / n[2] + 1e-9).floor() as usize;
+        (0..=count).map(|k| n[0] + k as f64 * n[2]).collect()
+    } else {
+        s.split(',')
+            .map(|p| p.trim().parse::<f64>().map_err(|_| bad("not a number")))
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    if v.iter().any(|x| !x.is_finite()) || v.windows(2).any(|w| w[1] <= w[0]) || v.is_empty() {
+        return Err(bad("values must be finite and strictly increasing"));
+    }
+    Ok(v)
+}
+
+fn fly(scenario: Option<PathBuf>, out: Option<PathBuf>) -> Result<bool, SimError> {
+    let (sc, vehicle) = match &scenario {
+        Some(p) => sim6dof::load_scenario(p)?,
+        None => sim6dof::builtin_case1()?,
+    };
+    let dir = out.unwrap_or_else(|| {
+        let stem = scenario
+            .as_ref()
+            .and_then(|p| p.file_stem())
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "remus100-case1".into());
+        Path::new("out").join(stem)
+    });
+    let duration = sc.end_s - sc.start_s;
+    // a bar on runs long in simulated time (indicatif hides it when stderr is not a terminal)
+    let bar = (duration >= 20.0).then(|| {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {percent:>3}% t = {msg} s [{elapsed}]",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let mut progress = |t: f64| {
+        if let Some(b) = &bar {
+            b.set_position((1000.0 * (t - sc.start_s) / duration) as u64);
+            b.set_message(format!("{t:.1}"));
+        }
+    };
+    let (flight, summary) = sim6dof::fly_to_dir(&vehicle, &sc, &dir, &mut progress)?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    println!("{}", summary.text());
+    println!("  output: {}", dir.display());
+    if let Some(e) = flight.failure {
+        eprintln!(
+            "error: {e}\n  the history up to t = {:.4} s is in {}",
+            summary.t_final_s,
+            dir.join("history.csv").display()
+        );
+        return Ok(false);
+    }
+    Ok(true)
+}
+
+fn tabulate(
+    vehicle: &Path,
+    out: &Path,
+    lists: [(&str, &str); 5],
+    s_ref: f64,
+    l_ref: f64,
+) -> Result<(), String> {
+    casefile::require_positive("--s-ref", s_ref).map_err(|e| e.to_string())?;
+    casefile::require_positive("--l-ref", l_ref).map_err(|e| e.to_string())?;
+    let v: Vehicle = sim6dof::load_vehicle(vehicle).map_err(|e| e.to_string())?;
+    let mut axes: [Vec<f64>; 5] = Default::default();
+    for (d, (name, s)) in lists.iter().enumerate() {
+        axes[d] = parse_list(name, s)?;
+    }
+    let table = sim6dof::models::tabulate(&v.model, v.rho_kg_m3, s_ref, l_ref, axes)
+        .map_err(|e| e.to_string())?;
+    let bytes = table.to_csv().map_err(|e| e.to_string())?;
+    casefile::write_atomic(out, &bytes).map_err(|e| format!("{}: {e}", out.display()))?;
+    let rd = match &v.model {
+        ForceModel::Table(t) => t.rate_derivatives,
+        m => m.rate_derivatives(v.rho_kg_m3, s_ref, l_ref),
+    };
+    println!(
+        "wrote {} ({} grid points); for the vehicle file:",
+        out.display(),
+        table.values.len()
+    );
+    println!(
+        "force_model: Table((\n    file: \"{}\",\n    s_ref_m2: {s_ref},\n    l_ref_m: {l_ref},",
+        out.display()
+    );
+    println!("    // C_ij, rows X Y Z K M N, columns p q r (scaled by L_ref/2V)\n    rate_derivatives: [");
+    for row in rd {
+        println!("        ({:.6e}, {:.6e}, {:.6e}),", row[0], row[1], row[2]);
+    }
+    println!("    ],\n    outside: Clamp,\n)),");
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Fly { scenario, out } => match fly(scenario, out) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::from(2),
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        },
+        Command::Tabulate {
+            vehicle,
+            out,
+            speeds,
+            alpha_deg,
+            beta_deg,
+            elevator_deg,
+            rudder_deg,
+            s_ref,
+            l_ref,
+        } => {
+            let lists = [
+                ("speeds", speeds.as_str()),
+                ("alpha-deg", alpha_deg.as_str()),
+                ("beta-deg", beta_deg.as_str()),
+                ("elevator-deg", elevator_deg.as_str()),
+                ("rudder-deg", rudder_deg.as_str()),
+            ];
+            match tabulate(&vehicle, &out, lists, s_ref, l_ref) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+    }
+}
