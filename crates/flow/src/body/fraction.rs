@@ -1,0 +1,448 @@
+//! Fluid fractions of axis-aligned faces and cells, from the signed distance alone.
+//!
+//! Method: adaptive quadtree (faces) / octree (cells). A node whose centre distance exceeds
+//! its half-diagonal is wholly fluid or solid (the SDF is 1-Lipschitz and never overestimates
+//! |d|). Otherwise the corners are sampled; when the SDF is linear to within `tol_e` over the
+//! node (|d_centre − mean(d_corners)| ≤ tol_e, a measure of (s²/8)·trace of the Hessian) or
+//! the depth limit is reached, the node is a leaf: the SDF is replaced by its first-order
+//! Taylor plane at the centre (gradient from the corner differences) and the node is clipped
+//! exactly against that plane (polygon clipping for faces; for cells the exact integral over
+//! the box of the clipped cross-section, which is piecewise quadratic in the third
+//! coordinate, by Simpson's rule between its breakpoints). Otherwise the node is split.
+//!
+//! Accuracy: a leaf of size s cut by a surface of curvature κ errs by ≈ κ s³/24 (faces) or
+//! ≈ κ s⁴/24 (cells); with tol_e = 2·TOL·h (faces) and 3·TOL·h (cells) the total error is
+//! about TOL = 1e-4 of the face area / cell volume (measured in the tests: sphere volume
+//! from cell fractions within 1e-4 at 8 cells per radius; plane cuts exact). Depth is capped
+//! at 4 (leaves h/16), where a kink (edge, fin, union seam) ends the refinement.
+//! Cost: 1 SDF evaluation for a face or cell away from the surface; about 20–80 for a cut
+//! face, more for a cut cell.
+
+use super::Shape;
+
+/// Target accuracy of the fractions, relative to the face area or cell volume.
+pub const FRACTION_TOL: f64 = 1e-4;
+const MAX_DEPTH: u32 = 4;
+
+/// Fraction of the axis-aligned rectangular face with centre `centre`, normal along
+/// `normal_axis` (0, 1, 2) and side lengths `size` (along the other two axes in increasing
+/// axis order) lying in fluid (d > 0), and the centroid of its wet part (the face centre when
+/// the face is dry). Accurate to ~1e-4 of the face area.
+pub fn face_fluid_fraction(
+    shape: &Shape,
+    centre: [f64; 3],
+    normal_axis: usize,
+    size: [f64; 2],
+) -> (f64, [f64; 3]) {
+    let (i, j) = match normal_axis {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    };
+    let sdf = |u: f64, v: f64| {
+        let mut x = centre;
+        x[i] += u;
+        x[j] += v;
+        shape.distance(x)
+    };
+    let area = size[0] * size[1];
+    let tol_e = 2.0 * FRACTION_TOL * size[0].min(size[1]);
+    let mut acc = [0.0; 3];
+    face_node(
+        &sdf,
+        [0.0, 0.0],
+        [0.5 * size[0], 0.5 * size[1]],
+        0,
+        tol_e,
+        &mut acc,
+    );
+    let mut centroid = centre;
+    if acc[0] > 0.0 {
+        centroid[i] += acc[1] / acc[0];
+        centroid[j] += acc[2] / acc[0];
+    }
+    ((acc[0] / area).clamp(0.0, 1.0), centroid)
+}
+
+/// Fraction of the axis-aligned box cell (centre, full side lengths `size`) lying in fluid.
+/// Accurate to ~1e-4 of the cell volume.
+pub fn cell_fluid_fraction(shape: &Shape, centre: [f64; 3], size: [f64; 3]) -> f64 {
+    let sdf = |r: [f64; 3]| shape.distance([centre[0] + r[0], centre[1] + r[1], centre[2] + r[2]]);
+    let tol_e = 3.0 * FRACTION_TOL * size[0].min(size[1]).min(size[2]);
+    let mut acc = [0.0; 4];
+    let half = [0.5 * size[0], 0.5 * size[1], 0.5 * size[2]];
+    cell_node(&sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+    (acc[0] / (size[0] * size[1] * size[2])).clamp(0.0, 1.0)
+}
+
+/// Solid volume and centroid of `shape` by the cell octree over its (cubified) bounding box,
+/// independent of the closed forms (used to check them); `tol` ≈ relative volume error.
+pub fn integrate_solid(shape: &Shape, tol: f64) -> (f64, [f64; 3]) {
+    let (lo, hi) = shape.bounding_box();
+    let half_max = (0..3).map(|k| 0.5 * (hi[k] - lo[k])).fold(0.0, f64::max);
+    let half_min = (0..3)
+        .map(|k| 0.5 * (hi[k] - lo[k]))
+        .fold(f64::INFINITY, f64::min);
+    let c = [
+        0.5 * (lo[0] + hi[0]),
+        0.5 * (lo[1] + hi[1]),
+        0.5 * (lo[2] + hi[2]),
+    ];
+    let half = half_max * 1.01;
+    // Per-leaf error ≈ s²·e/3 summed over the surface S: ≈ S·tol_e/3 ≲ tol·V for V/S ≳ r/4.
+    solid_octree(
+        &|x| shape.distance(x),
+        [c[0] - half, c[1] - half, c[2] - half],
+        [c[0] + half, c[1] + half, c[2] + half],
+        0.25 * tol * half_min,
+        11,
+    )
+}
+
+/// Volume and centroid of a union without double counting overlaps:
+/// V = Σ_k V(part_k ∖ (part_0 ∪ … ∪ part_{k−1})); part 0 and parts whose box meets no earlier
+/// part use their own closed forms, the others the octree on their box with the SDF
+/// max(d_k, −min_{j<k} d_j), with an error allowance tol·V/n each.
+pub(crate) fn union_volume_and_centroid(parts: &[Shape], tol: f64) -> (f64, [f64; 3]) {
+    let own: Vec<(f64, [f64; 3])> = parts.iter().map(|s| s.volume_and_centroid(tol)).collect();
+    let v_estimate: f64 = own.iter().map(|p| p.0).sum();
+    let allowance = tol * v_estimate / parts.len() as f64;
+    let (mut v, mut m) = (0.0, [0.0; 3]);
+    for (k, part) in parts.iter().enumerate() {
+        let (lo, hi) = part.bounding_box();
+        let overlaps = parts[..k].iter().any(|q| {
+            let (l2, h2) = q.bounding_box();
+            (0..3).all(|a| l2[a] < hi[a] && lo[a] < h2[a])
+        });
+        let (vk, ck) = if !overlaps {
+            own[k]
+        } else {
+            let earlier = &parts[..k];
+            let sdf = |x: [f64; 3]| {
+                let d_prev = earlier
+                    .iter()
+                    .map(|q| q.distance(x))
+                    .fold(f64::INFINITY, f64::min);
+                part.distance(x).max(-d_prev)
+            };
+            let ext: Vec<f64> = (0..3).map(|a| hi[a] - lo[a]).collect();
+            let surface = 2.0 * (ext[0] * ext[1] + ext[1] * ext[2] + ext[2] * ext[0]);
+            let pad = 0.01 * ext.iter().cloned().fold(0.0, f64::max);
+            solid_octree(
+                &sdf,
+                lo.map(|l| l - pad),
+                hi.map(|h| h + pad),
+                3.0 * allowance / surface,
+                9,
+            )
+        };
+        v += vk;
+        for a in 0..3 {
+            m[a] += vk * ck[a];
+        }
+    }
+    (v, m.map(|x| x / v))
+}
+
+/// Solid volume and centroid of {sdf < 0} within the box [lo, hi].
+fn solid_octree(
+    sdf: &impl Fn([f64; 3]) -> f64,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    tol_e: f64,
+    max_depth: u32,
+) -> (f64, [f64; 3]) {
+    let c = [
+        0.5 * (lo[0] + hi[0]),
+        0.5 * (lo[1] + hi[1]),
+        0.5 * (lo[2] + hi[2]),
+    ];
+    let half = [
+        0.5 * (hi[0] - lo[0]),
+        0.5 * (hi[1] - lo[1]),
+        0.5 * (hi[2] - lo[2]),
+    ];
+    let rel = |r: [f64; 3]| sdf([c[0] + r[0], c[1] + r[1], c[2] + r[2]]);
+    let mut acc = [0.0; 4];
+    cell_node(&rel, [0.0; 3], half, 0, max_depth, tol_e, &mut acc);
+    let v_box = 8.0 * half[0] * half[1] * half[2];
+    let v_solid = v_box - acc[0];
+    if v_solid <= 0.0 {
+        return (0.0, c);
+    }
+    // Fluid moments are about the box centre; the box's own moment about it is 0.
+    let centroid = [
+        c[0] - acc[1] / v_solid,
+        c[1] - acc[2] / v_solid,
+        c[2] - acc[3] / v_solid,
+    ];
+    (v_solid, centroid)
+}
+
+fn face_node(
+    sdf: &impl Fn(f64, f64) -> f64,
+    c: [f64; 2],
+    h: [f64; 2],
+    depth: u32,
+    tol_e: f64,
+    acc: &mut [f64; 3],
+) {
+    let d0 = sdf(c[0], c[1]);
+    let half_diagonal = (h[0] * h[0] + h[1] * h[1]).sqrt();
+    let a = 4.0 * h[0] * h[1];
+    if d0 >= half_diagonal {
+        acc[0] += a;
+        acc[1] += a * c[0];
+        acc[2] += a * c[1];
+        return;
+    }
+    if d0 <= -half_diagonal {
+        return;
+    }
+    let dmm = sdf(c[0] - h[0], c[1] - h[1]);
+    let dpm = sdf(c[0] + h[0], c[1] - h[1]);
+    let dmp = sdf(c[0] - h[0], c[1] + h[1]);
+    let dpp = sdf(c[0] + h[0], c[1] + h[1]);
+    let nonlinearity = (d0 - 0.25 * (dmm + dpm + dmp + dpp)).abs();
+    if depth >= MAX_DEPTH || nonlinearity <= tol_e {
+        let gu = ((dpm + dpp) - (dmm + dmp)) / (4.0 * h[0]);
+        let gv = ((dmp + dpp) - (dmm + dpm)) / (4.0 * h[1]);
+        let (area, mu, mv) = clip_rect(h, d0, gu, gv);
+        acc[0] += area;
+        acc[1] += mu + area * c[0];
+        acc[2] += mv + area * c[1];
+        return;
+    }
+    let q = [0.5 * h[0], 0.5 * h[1]];
+    for (su, sv) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+        face_node(
+            sdf,
+            [c[0] + su * q[0], c[1] + sv * q[1]],
+            q,
+            depth + 1,
+            tol_e,
+            acc,
+        );
+    }
+}
+
+/// Area and first moments (about the rectangle's centre) of {d0 + gu·u + gv·v > 0} within
+/// [−h0, h0] × [−h1, h1], by exact polygon clipping.
+fn clip_rect(h: [f64; 2], d0: f64, gu: f64, gv: f64) -> (f64, f64, f64) {
+    let reach = gu.abs() * h[0] + gv.abs() * h[1];
+    if d0 - reach >= 0.0 {
+        return (4.0 * h[0] * h[1], 0.0, 0.0);
+    }
+    if d0 + reach <= 0.0 {
+        return (0.0, 0.0, 0.0);
+    }
+    let verts = [[-h[0], -h[1]], [h[0], -h[1]], [h[0], h[1]], [-h[0], h[1]]];
+    let phi = verts.map(|p| d0 + gu * p[0] + gv * p[1]);
+    let mut poly = [[0.0f64; 2]; 8];
+    let mut n = 0;
+    for k in 0..4 {
+        let (p, fp) = (verts[k], phi[k]);
+        let (q, fq) = (verts[(k + 1) % 4], phi[(k + 1) % 4]);
+        if fp > 0.0 {
+            poly[n] = p;
+            n += 1;
+        }
+        if (fp > 0.0) != (fq > 0.0) {
+            let t = fp / (fp - fq);
+            poly[n] = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+            n += 1;
+        }
+    }
+    let (mut a2, mut mx6, mut my6) = (0.0, 0.0, 0.0);
+    for k in 0..n {
+        let p = poly[k];
+        let q = poly[(k + 1) % n];
+        let cross = p[0] * q[1] - q[0] * p[1];
+        a2 += cross;
+        mx6 += (p[0] + q[0]) * cross;
+        my6 += (p[1] + q[1]) * cross;
+    }
+    (0.5 * a2, mx6 / 6.0, my6 / 6.0)
+}
+
+fn cell_node(
+    sdf: &impl Fn([f64; 3]) -> f64,
+    c: [f64; 3],
+    h: [f64; 3],
+    depth: u32,
+    max_depth: u32,
+    tol_e: f64,
+    acc: &mut [f64; 4],
+) {
+    let d0 = sdf(c);
+    let half_diagonal = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+    let v = 8.0 * h[0] * h[1] * h[2];
+    if d0 >= half_diagonal {
+        acc[0] += v;
+        for k in 0..3 {
+            acc[k + 1] += v * c[k];
+        }
+        return;
+    }
+    if d0 <= -half_diagonal {
+        return;
+    }
+    // Corner k has signs (bit 0 → x, bit 1 → y, bit 2 → z).
+    let mut d = [0.0; 8];
+    for (k, dk) in d.iter_mut().enumerate() {
+        let s = corner_signs(k);
+        *dk = sdf([c[0] + s[0] * h[0], c[1] + s[1] * h[1], c[2] + s[2] * h[2]]);
+    }
+    let mean = d.iter().sum::<f64>() / 8.0;
+    if depth >= max_depth || (d0 - mean).abs() <= tol_e {
+        let mut g = [0.0; 3];
+        for (k, dk) in d.iter().enumerate() {
+            let s = corner_signs(k);
+            for a in 0..3 {
+                g[a] += s[a] * dk;
+            }
+        }
+        for a in 0..3 {
+            g[a] /= 8.0 * h[a];
+        }
+        let (vf, m) = box_halfspace(h, d0, g);
+        acc[0] += vf;
+        for k in 0..3 {
+            acc[k + 1] += m[k] + vf * c[k];
+        }
+        return;
+    }
+    let q = [0.5 * h[0], 0.5 * h[1], 0.5 * h[2]];
+    for k in 0..8 {
+        let s = corner_signs(k);
+        let child = [c[0] + s[0] * q[0], c[1] + s[1] * q[1], c[2] + s[2] * q[2]];
+        cell_node(sdf, child, q, depth + 1, max_depth, tol_e, acc);
+    }
+}
+
+fn corner_signs(k: usize) -> [f64; 3] {
+    [
+        if k & 1 == 0 { -1.0 } else { 1.0 },
+        if k & 2 == 0 { -1.0 } else { 1.0 },
+        if k & 4 == 0 { -1.0 } else { 1.0 },
+    ]
+}
+
+/// Volume and first moments (about the box centre) of {d0 + g·x > 0} within the box of half
+/// sizes h. The cross-section normal to axis `a` has an area (moments) piecewise quadratic
+/// (cubic) in x_a with breakpoints where the plane passes an edge parallel to a, so
+/// Simpson's rule on each piece is exact. `a` is the axis of the smallest |g_a|: the
+/// in-section gradient is then nonzero and the area continuous (for a plane normal to a
+/// the area would jump, and Simpson's rule would see the jump at a node).
+fn box_halfspace(h: [f64; 3], d0: f64, g: [f64; 3]) -> (f64, [f64; 3]) {
+    let reach = g[0].abs() * h[0] + g[1].abs() * h[1] + g[2].abs() * h[2];
+    if d0 - reach >= 0.0 {
+        return (8.0 * h[0] * h[1] * h[2], [0.0; 3]);
+    }
+    if d0 + reach <= 0.0 {
+        return (0.0, [0.0; 3]);
+    }
+    let a = (0..3).fold(0, |m, k| if g[k].abs() < g[m].abs() { k } else { m });
+    let (p, q) = ((a + 1) % 3, (a + 2) % 3);
+    let mut nodes = [0.0f64; 6];
+    let mut n = 0;
+    nodes[n] = -h[a];
+    n += 1;
+    if g[a] != 0.0 {
+        for (sp, sq) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+            let z = -(d0 + g[p] * sp * h[p] + g[q] * sq * h[q]) / g[a];
+            if z > -h[a] && z < h[a] {
+                nodes[n] = z;
+                n += 1;
+            }
+        }
+    }
+    nodes[n] = h[a];
+    n += 1;
+    nodes[..n].sort_by(f64::total_cmp);
+    let section = |z: f64| {
+        let (area, mp, mq) = clip_rect([h[p], h[q]], d0 + g[a] * z, g[p], g[q]);
+        [area, mp, mq, area * z]
+    };
+    let mut out = [0.0; 4];
+    let mut fa = section(nodes[0]);
+    for k in 0..n - 1 {
+        let (za, zb) = (nodes[k], nodes[k + 1]);
+        if zb <= za {
+            continue;
+        }
+        let fm = section(0.5 * (za + zb));
+        let fb = section(zb);
+        for i in 0..4 {
+            out[i] += (zb - za) / 6.0 * (fa[i] + 4.0 * fm[i] + fb[i]);
+        }
+        fa = fb;
+    }
+    let mut m = [0.0; 3];
+    m[p] = out[1];
+    m[q] = out[2];
+    m[a] = out[3];
+    (out[0], m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn box_halfspace_axis_aligned_planes_are_exact() {
+        let h = [0.5, 0.3, 0.7];
+        for a in 0..3 {
+            let mut g = [0.0; 3];
+            g[a] = 1.0;
+            let (v, m) = box_halfspace(h, 0.1, g);
+            // {x_a > −0.1}: slab of thickness h_a + 0.1.
+            let mut area = 4.0;
+            for k in 0..3 {
+                if k != a {
+                    area *= h[k];
+                }
+            }
+            assert!((v - area * (h[a] + 0.1)).abs() < 1e-14, "axis {a}: {v}");
+            assert!((m[a] - area * 0.5 * (h[a] * h[a] - 0.01)).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn box_halfspace_matches_brute_force() {
+        let h = [0.5, 0.3, 0.7];
+        let g = [0.3, -0.8, 0.52];
+        let d0 = 0.1;
+        let (v, m) = box_halfspace(h, d0, g);
+        let n = 200;
+        let (mut vb, mut mb) = (0.0, [0.0; 3]);
+        let dv = 8.0 * h[0] * h[1] * h[2] / (n * n * n) as f64;
+        for i in 0..n {
+            for j in 0..n {
+                for k in 0..n {
+                    let x = [
+                        -h[0] + 2.0 * h[0] * (i as f64 + 0.5) / n as f64,
+                        -h[1] + 2.0 * h[1] * (j as f64 + 0.5) / n as f64,
+                        -h[2] + 2.0 * h[2] * (k as f64 + 0.5) / n as f64,
+                    ];
+                    if d0 + g[0] * x[0] + g[1] * x[1] + g[2] * x[2] > 0.0 {
+                        vb += dv;
+                        for a in 0..3 {
+                            mb[a] += dv * x[a];
+                        }
+                    }
+                }
+            }
+        }
+        // Midpoint sampling of a plane-cut box errs by O(1/n) of the cut area: 200³ → ~1e-3.
+        assert!((v - vb).abs() < 2e-3 * vb, "{v} vs {vb}");
+        for a in 0..3 {
+            assert!(
+                (m[a] - mb[a]).abs() < 2e-3 * vb,
+                "moment {a}: {} vs {}",
+                m[a],
+                mb[a]
+            );
+        }
+    }
+}

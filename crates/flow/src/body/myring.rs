@@ -1,0 +1,329 @@
+//! Myring body of revolution (the REMUS 100 hull), axis along body x, nose forward.
+//!
+//! Profile (Prestero Table 2.1; `remus100.md`), ξ measured aft from the truncated nose tip:
+//!
+//! ```text
+//! nose (0 ≤ ξ ≤ a − a_offset):  r = (d/2) [1 − ((ξ + a_offset − a)/a)²]^(1/n)
+//! mid  (… ≤ ξ ≤ l_f):           r = d/2,             l_f = a + b − a_offset (exact, not 0.828)
+//! tail (l_f < ξ ≤ l):           r = d/2 − (3d/(2c²) − tanθ/c) τ² + (d/c³ − tanθ/c²) τ³,  τ = ξ − l_f
+//! ```
+//!
+//! with l = l_f + c − c_offset. Both ends are flat discs. Body x = `cb_aft_of_nose` − ξ, so
+//! the nose is at x = +cb_aft_of_nose and the origin is the centre of buoyancy.
+
+use casefile::FieldError;
+use serde::{Deserialize, Serialize};
+
+fn default_cb_aft_of_nose() -> f64 {
+    super::remus::CB_AFT_OF_NOSE
+}
+
+/// Myring hull parameters [m, rad]; see the module doc for the profile.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MyringHull {
+    /// Full Myring nose length.
+    pub a: f64,
+    /// Missing length of the (blunt) nose.
+    pub a_offset: f64,
+    /// Mid-body (cylinder) length.
+    pub b: f64,
+    /// Full Myring tail length.
+    pub c: f64,
+    /// Missing length of the (truncated) tail.
+    pub c_offset: f64,
+    /// Nose exponent.
+    pub n: f64,
+    /// Included tail angle [rad].
+    pub theta: f64,
+    /// Maximum diameter.
+    pub d: f64,
+    /// Distance of the body origin (CB) aft of the nose tip; default 0.611 m (Prestero).
+    #[serde(default = "default_cb_aft_of_nose")]
+    pub cb_aft_of_nose: f64,
+}
+
+impl MyringHull {
+    /// Nose length actually present, a − a_offset.
+    pub fn nose_length(&self) -> f64 {
+        self.a - self.a_offset
+    }
+    /// Forward length l_f = a + b − a_offset (0.8285 m for REMUS; the table rounds to 0.828).
+    pub fn forward_length(&self) -> f64 {
+        self.a + self.b - self.a_offset
+    }
+    /// Total length l = l_f + c − c_offset.
+    pub fn length(&self) -> f64 {
+        self.forward_length() + self.c - self.c_offset
+    }
+    fn tail_coefficients(&self) -> (f64, f64) {
+        let t = self.theta.tan();
+        let c = self.c;
+        (
+            3.0 * self.d / (2.0 * c * c) - t / c,
+            self.d / (c * c * c) - t / (c * c),
+        )
+    }
+
+    /// Radius r(ξ) of the profile; 0 outside [0, l].
+    pub fn radius(&self, xi: f64) -> f64 {
+        if xi < 0.0 || xi > self.length() {
+            return 0.0;
+        }
+        self.radius_and_slope(xi).0
+    }
+
+    /// Nose flat-end radius r(0).
+    pub fn nose_end_radius(&self) -> f64 {
+        self.radius_and_slope(0.0).0
+    }
+    /// Tail flat-end radius r(l).
+    pub fn tail_end_radius(&self) -> f64 {
+        self.radius_and_slope(self.length()).0
+    }
+
+    /// r and dr/dξ on the closed profile (no range check).
+    fn radius_and_slope(&self, xi: f64) -> (f64, f64) {
+        let half_d = 0.5 * self.d;
+        if xi <= self.nose_length() {
+            let z = (xi + self.a_offset - self.a) / self.a;
+            // w → 0 only for a_offset = 0 at the tip, where the slope is infinite; keep finite.
+            let w = (1.0 - z * z).max(1e-300);
+            let dw = -2.0 * z / self.a;
+            if self.n == 2.0 {
+                let s = w.sqrt();
+                (half_d * s, half_d * 0.5 * dw / s)
+            } else {
+                let r = half_d * w.powf(1.0 / self.n);
+                (r, r / (self.n * w) * dw)
+            }
+        } else if xi <= self.forward_length() {
+            (half_d, 0.0)
+        } else {
+            let tau = xi - self.forward_length();
+            let (ca, cb) = self.tail_coefficients();
+            (
+                half_d - ca * tau * tau + cb * tau * tau * tau,
+                -2.0 * ca * tau + 3.0 * cb * tau * tau,
+            )
+        }
+    }
+
+    /// ξ (aft of the nose tip) of a body-frame x.
+    pub fn xi_of_x(&self, x_body: f64) -> f64 {
+        self.cb_aft_of_nose - x_body
+    }
+
+    /// Signed distance [m] of a body-frame point: the distance in the meridian plane to the
+    /// profile curve and the two flat end discs (exact for a body of revolution, up to the
+    /// closest-point root finding, converged to ~1e-12 m). Sign exact: ρ < r(ξ), 0 < ξ < l.
+    pub fn distance(&self, p: [f64; 3]) -> f64 {
+        let xi = self.xi_of_x(p[0]);
+        let rho = (p[1] * p[1] + p[2] * p[2]).sqrt();
+        self.meridian_distance(xi, rho)
+    }
+
+    fn meridian_distance(&self, xi: f64, rho: f64) -> f64 {
+        let l = self.length();
+        let xn = self.nose_length();
+        let lf = self.forward_length();
+        let half_d = 0.5 * self.d;
+        let inside = xi > 0.0 && xi < l && rho < self.radius_and_slope(xi).0;
+        let r0 = self.nose_end_radius();
+        let rl = self.tail_end_radius();
+        // Flat end discs and the cylinder: closed-form squared distances.
+        let mut best = xi * xi + (rho - r0).max(0.0).powi(2);
+        best = best.min((xi - l).powi(2) + (rho - rl).max(0.0).powi(2));
+        let dxi_mid = xi.clamp(xn, lf) - xi;
+        best = best.min(dxi_mid * dxi_mid + (rho - half_d).powi(2));
+        // Curved pieces, skipped when their bounding box is already farther than `best`
+        // (validation guarantees r is monotone on each piece, so r ∈ [end radius, d/2]).
+        if box_dist2(xi, rho, 0.0, xn, r0, half_d) < best {
+            best = best.min(self.piece_dist2(xi, rho, 0.0, xn));
+        }
+        if box_dist2(xi, rho, lf, l, rl, half_d) < best {
+            best = best.min(self.piece_dist2(xi, rho, lf, l));
+        }
+        let dist = best.sqrt();
+        if inside {
+            -dist
+        } else {
+            dist
+        }
+    }
+
+    /// Squared distance from (ξ, ρ) to the profile curve on [lo, hi]: a scan of 9 points
+    /// brackets the nearest one, then the stationary condition
+    /// g(s) = (s − ξ) + (r(s) − ρ) r'(s) = 0 is solved by the Illinois method.
+    fn piece_dist2(&self, xi: f64, rho: f64, lo: f64, hi: f64) -> f64 {
+        const SCAN: usize = 8;
+        let dist2 = |s: f64| {
+            let r = self.radius_and_slope(s).0;
+            (s - xi).powi(2) + (r - rho).powi(2)
+        };
+        let g = |s: f64| {
+            let (r, dr) = self.radius_and_slope(s);
+            (s - xi) + (r - rho) * dr
+        };
+        let step = (hi - lo) / SCAN as f64;
+        let mut best = f64::INFINITY;
+        let mut best_k = 0;
+        for k in 0..=SCAN {
+            let v = dist2(lo + step * k as f64);
+            if v < best {
+                best = v;
+                best_k = k;
+            }
+        }
+        let left = lo + step * best_k.saturating_sub(1) as f64;
+        let right = (lo + step * (best_k + 1) as f64).min(hi);
+        let (gl, gr) = (g(left), g(right));
+        if gl < 0.0 && gr > 0.0 {
+            let s = illinois(&g, left, right, gl, gr, 1e-13 * (hi - lo).max(self.d));
+            best = best.min(dist2(s));
+        }
+        best
+    }
+
+    /// Volume and the centroid's ξ (aft of the nose tip): π∫r² dξ and π∫ξ r² dξ by composite
+    /// 8-point Gauss–Legendre (exact for n = 2, where r² is a polynomial on each piece).
+    pub fn volume_and_centroid_xi(&self) -> (f64, f64) {
+        let pieces = [
+            (0.0, self.nose_length()),
+            (self.nose_length(), self.forward_length()),
+            (self.forward_length(), self.length()),
+        ];
+        let (mut v, mut m) = (0.0, 0.0);
+        for (lo, hi) in pieces {
+            let (pv, pm) = gauss_legendre_moments(lo, hi, 64, |s| {
+                let r = self.radius_and_slope(s).0;
+                std::f64::consts::PI * r * r
+            });
+            v += pv;
+            m += pm;
+        }
+        (v, m / v)
+    }
+
+    /// Check the parameters, naming the offending field (prefixed by `field`).
+    pub fn validate(&self, field: &str) -> Result<(), FieldError> {
+        use casefile::{require_finite, require_positive};
+        let f = |name: &str| format!("{field}.{name}");
+        require_positive(&f("a"), self.a)?;
+        require_positive(&f("b"), self.b)?;
+        require_positive(&f("c"), self.c)?;
+        require_positive(&f("d"), self.d)?;
+        require_positive(&f("n"), self.n)?;
+        require_finite(&f("theta"), self.theta)?;
+        require_finite(&f("cb_aft_of_nose"), self.cb_aft_of_nose)?;
+        if !(self.a_offset >= 0.0 && self.a_offset < self.a) {
+            return Err(FieldError::new(
+                f("a_offset"),
+                format!("must be in [0, a = {}), got {}", self.a, self.a_offset),
+            ));
+        }
+        if !(self.c_offset >= 0.0 && self.c_offset < self.c) {
+            return Err(FieldError::new(
+                f("c_offset"),
+                format!("must be in [0, c = {}), got {}", self.c, self.c_offset),
+            ));
+        }
+        if self.theta.abs() >= std::f64::consts::FRAC_PI_2 {
+            return Err(FieldError::new(f("theta"), "must be in (−π/2, π/2)"));
+        }
+        // The distance's pruning needs a tail with 0 < r ≤ d/2, non-increasing.
+        let (lf, len) = (self.forward_length(), self.length());
+        let mut prev = 0.5 * self.d;
+        for k in 0..=256 {
+            let r = self.radius_and_slope(lf + (len - lf) * k as f64 / 256.0).0;
+            if r <= 0.0 || r > prev + 1e-12 * self.d {
+                return Err(FieldError::new(
+                    f("theta"),
+                    format!(
+                        "tail profile must decrease from d/2 and stay > 0 (r = {r} at sample {k}); \
+                         check theta, c, c_offset"
+                    ),
+                ));
+            }
+            prev = r;
+        }
+        Ok(())
+    }
+}
+
+/// Squared distance from (x, y) to the rectangle [x0, x1] × [y0, y1] (0 inside).
+fn box_dist2(x: f64, y: f64, x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
+    let dx = (x0 - x).max(x - x1).max(0.0);
+    let dy = (y0 - y).max(y - y1).max(0.0);
+    dx * dx + dy * dy
+}
+
+/// Root of g on [a, b] with g(a) < 0 < g(b) (Illinois variant of regula falsi).
+pub(crate) fn illinois(g: &impl Fn(f64) -> f64, a: f64, b: f64, ga: f64, gb: f64, tol: f64) -> f64 {
+    let (mut a, mut b, mut ga, mut gb) = (a, b, ga, gb);
+    let mut side = 0i8;
+    let mut x = 0.5 * (a + b);
+    for _ in 0..100 {
+        x = (a * gb - b * ga) / (gb - ga);
+        if !x.is_finite() || x <= a || x >= b {
+            x = 0.5 * (a + b);
+        }
+        let gx = g(x);
+        if gx == 0.0 || (b - a) < tol {
+            break;
+        }
+        if gx < 0.0 {
+            a = x;
+            ga = gx;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = x;
+            gb = gx;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        }
+        if (b - a) < tol {
+            break;
+        }
+    }
+    x
+}
+
+/// (∫ f, ∫ s f) over [lo, hi] by composite 8-point Gauss–Legendre on `parts` sub-intervals.
+pub(crate) fn gauss_legendre_moments(
+    lo: f64,
+    hi: f64,
+    parts: usize,
+    f: impl Fn(f64) -> f64,
+) -> (f64, f64) {
+    const X: [f64; 4] = [
+        0.183_434_642_495_649_8,
+        0.525_532_409_916_329,
+        0.796_666_477_413_626_7,
+        0.960_289_856_497_536_3,
+    ];
+    const W: [f64; 4] = [
+        0.362_683_783_378_362,
+        0.313_706_645_877_887_3,
+        0.222_381_034_453_374_5,
+        0.101_228_536_290_376_3,
+    ];
+    let h = (hi - lo) / parts as f64;
+    let (mut i0, mut i1) = (0.0, 0.0);
+    for p in 0..parts {
+        let mid = lo + h * (p as f64 + 0.5);
+        for (x, w) in X.iter().zip(W) {
+            for s in [mid - 0.5 * h * x, mid + 0.5 * h * x] {
+                let v = f(s) * w * 0.5 * h;
+                i0 += v;
+                i1 += v * s;
+            }
+        }
+    }
+    (i0, i1)
+}

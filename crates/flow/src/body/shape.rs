@@ -1,0 +1,172 @@
+//! The `Shape` enum read from case files: signed distance, validation, bounds, volume.
+
+use super::ellipsoid::ellipsoid_distance;
+use super::fin::FinPlanform;
+use super::myring::MyringHull;
+use casefile::FieldError;
+use serde::{Deserialize, Serialize};
+
+/// A rigid body's shape in body-frame coordinates [m]; primitives are centred on the origin.
+///
+/// RON: `Sphere(radius: 0.5)`, `Cuboid(size: (1, 1, 1))`, `Ellipsoid(semi_axes: (1, .5, .5))`,
+/// `Myring((a: 0.191, …))`, `Fin((root_chord: …))`, `Union([…])`,
+/// `Translated(offset: (0, 0, 1), shape: Sphere(radius: 1))`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Shape {
+    Sphere {
+        radius: f64,
+    },
+    /// Box with the given full side lengths (a cube when equal).
+    Cuboid {
+        size: [f64; 3],
+    },
+    Ellipsoid {
+        semi_axes: [f64; 3],
+    },
+    /// Body of revolution along x (Myring profile), nose forward.
+    Myring(MyringHull),
+    /// Thin NACA 00xx fin.
+    Fin(FinPlanform),
+    /// Union of shapes (distance = min; exact outside, a lower bound of |d| inside overlaps).
+    Union(Vec<Shape>),
+    Translated {
+        offset: [f64; 3],
+        shape: Box<Shape>,
+    },
+}
+
+impl Shape {
+    /// Signed distance [m], negative inside. Sign exact for every shape; magnitude exact
+    /// (sphere, cuboid, translated), converged root finding (ellipsoid, Myring), a lower
+    /// bound within a few per cent (fin, see `FinPlanform::distance`), min for unions.
+    pub fn distance(&self, x: [f64; 3]) -> f64 {
+        match self {
+            Shape::Sphere { radius } => norm(x) - radius,
+            Shape::Cuboid { size } => {
+                let q = [
+                    x[0].abs() - 0.5 * size[0],
+                    x[1].abs() - 0.5 * size[1],
+                    x[2].abs() - 0.5 * size[2],
+                ];
+                let outside = norm([q[0].max(0.0), q[1].max(0.0), q[2].max(0.0)]);
+                outside + q[0].max(q[1]).max(q[2]).min(0.0)
+            }
+            Shape::Ellipsoid { semi_axes } => ellipsoid_distance(*semi_axes, x),
+            Shape::Myring(hull) => hull.distance(x),
+            Shape::Fin(fin) => fin.distance(x),
+            Shape::Union(parts) => parts
+                .iter()
+                .map(|s| s.distance(x))
+                .fold(f64::INFINITY, f64::min),
+            Shape::Translated { offset, shape } => {
+                shape.distance([x[0] - offset[0], x[1] - offset[1], x[2] - offset[2]])
+            }
+        }
+    }
+
+    /// Check every parameter; the error names the field (`radius`, `Union[1].semi_axes[2]`,
+    /// `Myring.c_offset`, …).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        self.validate_at("")
+    }
+
+    fn validate_at(&self, prefix: &str) -> Result<(), FieldError> {
+        use casefile::{require_finite, require_positive};
+        let dot = if prefix.is_empty() {
+            String::new()
+        } else {
+            format!("{prefix}.")
+        };
+        match self {
+            Shape::Sphere { radius } => require_positive(&format!("{dot}radius"), *radius),
+            Shape::Cuboid { size } => {
+                (0..3).try_for_each(|i| require_positive(&format!("{dot}size[{i}]"), size[i]))
+            }
+            Shape::Ellipsoid { semi_axes } => (0..3)
+                .try_for_each(|i| require_positive(&format!("{dot}semi_axes[{i}]"), semi_axes[i])),
+            Shape::Myring(h) => h.validate(&format!("{dot}Myring")),
+            Shape::Fin(f) => f.validate(&format!("{dot}Fin")),
+            Shape::Union(parts) => {
+                if parts.is_empty() {
+                    return Err(FieldError::new(
+                        format!("{dot}Union"),
+                        "must hold at least one shape",
+                    ));
+                }
+                parts
+                    .iter()
+                    .enumerate()
+                    .try_for_each(|(i, s)| s.validate_at(&format!("{dot}Union[{i}]")))
+            }
+            Shape::Translated { offset, shape } => {
+                (0..3).try_for_each(|i| require_finite(&format!("{dot}offset[{i}]"), offset[i]))?;
+                shape.validate_at(&format!("{dot}shape"))
+            }
+        }
+    }
+
+    /// Axis-aligned bounding box (lo, hi), body frame.
+    pub fn bounding_box(&self) -> ([f64; 3], [f64; 3]) {
+        let sym = |h: [f64; 3]| ([-h[0], -h[1], -h[2]], h);
+        match self {
+            Shape::Sphere { radius } => sym([*radius; 3]),
+            Shape::Cuboid { size } => sym([0.5 * size[0], 0.5 * size[1], 0.5 * size[2]]),
+            Shape::Ellipsoid { semi_axes } => sym(*semi_axes),
+            Shape::Myring(h) => {
+                let r = 0.5 * h.d;
+                (
+                    [h.cb_aft_of_nose - h.length(), -r, -r],
+                    [h.cb_aft_of_nose, r, r],
+                )
+            }
+            Shape::Fin(f) => f.bounding_box(),
+            Shape::Union(parts) => {
+                let mut lo = [f64::INFINITY; 3];
+                let mut hi = [f64::NEG_INFINITY; 3];
+                for p in parts {
+                    let (l, h) = p.bounding_box();
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(l[k]);
+                        hi[k] = hi[k].max(h[k]);
+                    }
+                }
+                (lo, hi)
+            }
+            Shape::Translated { offset, shape } => {
+                let (l, h) = shape.bounding_box();
+                (
+                    [l[0] + offset[0], l[1] + offset[1], l[2] + offset[2]],
+                    [h[0] + offset[0], h[1] + offset[1], h[2] + offset[2]],
+                )
+            }
+        }
+    }
+
+    /// Volume [m³] and volume centroid (body frame). Closed form for sphere, cuboid,
+    /// ellipsoid and fin; profile quadrature for Myring (exact for n = 2); a union adds the
+    /// parts, the overlapping ones as part ∖ earlier parts integrated numerically (adaptive
+    /// octree with plane-clipped leaves, `tol` ≈ relative volume tolerance).
+    pub fn volume_and_centroid(&self, tol: f64) -> (f64, [f64; 3]) {
+        use std::f64::consts::PI;
+        match self {
+            Shape::Sphere { radius } => (4.0 / 3.0 * PI * radius.powi(3), [0.0; 3]),
+            Shape::Cuboid { size } => (size[0] * size[1] * size[2], [0.0; 3]),
+            Shape::Ellipsoid { semi_axes: a } => (4.0 / 3.0 * PI * a[0] * a[1] * a[2], [0.0; 3]),
+            Shape::Myring(h) => {
+                let (v, xi) = h.volume_and_centroid_xi();
+                (v, [h.cb_aft_of_nose - xi, 0.0, 0.0])
+            }
+            Shape::Fin(f) => f.volume_and_centroid(),
+            Shape::Union(parts) => super::fraction::union_volume_and_centroid(parts, tol),
+            Shape::Translated { offset, shape } => {
+                let (v, c) = shape.volume_and_centroid(tol);
+                (v, [c[0] + offset[0], c[1] + offset[1], c[2] + offset[2]])
+            }
+        }
+    }
+}
+
+fn norm(x: [f64; 3]) -> f64 {
+    (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt()
+}
