@@ -17,7 +17,11 @@ fn stretched_grid(n: usize) -> PoissonGrid {
         w.push(wi);
     }
     let bc = [Boundary::Neumann, Boundary::Dirichlet];
-    PoissonGrid { n: [n; 3], widths: [w.clone(), w.clone(), w], boundary: [bc; 3] }
+    PoissonGrid {
+        n: [n; 3],
+        widths: [w.clone(), w.clone(), w],
+        boundary: [bc; 3],
+    }
 }
 
 /// Fluid fraction of each face outside a sphere of `radius` at the origin (4×4 samples).
@@ -71,11 +75,21 @@ fn bench_poisson(c: &mut Criterion) {
         let mut solver = Poisson::new(g.clone(), [&beta[0], &beta[1], &beta[2]]);
         // Deterministic sawtooth source on the active cells (all wavelengths present).
         let rhs: Vec<f64> = (0..g.cells())
-            .map(|c| if solver.is_active(c) { ((c % 97) as f64 - 48.0) / 48.0 } else { 0.0 })
+            .map(|c| {
+                if solver.is_active(c) {
+                    ((c % 97) as f64 - 48.0) / 48.0
+                } else {
+                    0.0
+                }
+            })
             .collect();
         let mut p = vec![0.0; g.cells()];
         let stats = solver.solve(&rhs, &mut p, 1e-8, 200).expect("converges");
-        eprintln!("{n}³: {} levels, {} MG-PCG iterations to 1e-8", solver.levels(), stats.iterations);
+        eprintln!(
+            "{n}³: {} levels, {} MG-PCG iterations to 1e-8",
+            solver.levels(),
+            stats.iterations
+        );
         group.throughput(Throughput::Elements(g.cells() as u64));
         group.bench_with_input(BenchmarkId::new("solve_1e-8", n), &n, |bench, _| {
             bench.iter(|| {

@@ -80,6 +80,11 @@ impl Poisson {
         }
     }
 
+    /// Cells per multigrid level, finest first (operator complexity = Σ / finest).
+    pub fn level_sizes(&self) -> Vec<[usize; 3]> {
+        self.mg.levels.iter().map(|lv| lv.n).collect()
+    }
+
     /// Whether cell c has any open face (inactive cells, inside the body, keep p = 0).
     pub fn is_active(&self, cell: usize) -> bool {
         self.mg.levels[0].diag[cell] > 0.0
@@ -108,6 +113,20 @@ impl Poisson {
     /// all sides Neumann the mean over active cells is projected out of the residual and of
     /// p (the solution is defined up to a constant).
     pub fn solve(
+        &mut self,
+        rhs: &[f64],
+        p: &mut [f64],
+        rel_tol: f64,
+        max_iter: usize,
+    ) -> Result<SolveStats, PoissonError> {
+        // Run the whole solve as one job on the rayon pool: its ~40 parallel loops per
+        // iteration then spawn from a worker thread (local deque, no allocation) instead
+        // of each being injected from outside (rayon's injector queue allocates a block
+        // every 63 injected jobs).
+        rayon::scope(|_| self.solve_on_pool(rhs, p, rel_tol, max_iter))
+    }
+
+    fn solve_on_pool(
         &mut self,
         rhs: &[f64],
         p: &mut [f64],
