@@ -21,7 +21,7 @@ use casefile::{require_finite, require_positive, FieldError};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-pub use crate::shape::Shape;
+pub use flow::Shape;
 
 /// Fewest time steps per vacuum period a case may ask for (the trapezoidal rule's period
 /// error at 20 steps is 0.8 %; below that the phase-error correction dominates the answer).
@@ -187,11 +187,8 @@ pub struct GridResolved {
 
 /// Half-extents of the body's bounding box about the body origin [m].
 pub fn half_extent(shape: &Shape) -> [f64; 3] {
-    match shape {
-        Shape::Sphere { radius } => [*radius; 3],
-        Shape::Cuboid { size } => [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0],
-        Shape::Ellipsoid { semi_axes } => *semi_axes,
-    }
+    let (lo, hi) = shape.bounding_box();
+    std::array::from_fn(|d| lo[d].abs().max(hi[d].abs()))
 }
 
 impl Case {
@@ -229,6 +226,9 @@ impl Case {
         for (i, p) in self.pivot.iter().enumerate() {
             require_finite(&format!("pivot[{i}]"), *p)?;
         }
+        self.body
+            .validate()
+            .map_err(|e| FieldError::new(format!("body.{}", e.field), e.message))?;
         let half = half_extent(&self.body);
         for (i, s) in half.iter().enumerate() {
             require_positive(&format!("body (half-extent {i})"), *s)?;

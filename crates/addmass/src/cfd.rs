@@ -1,27 +1,123 @@
-//! The CFD adapter (pending: crate `flow`'s `Simulation` has not landed yet). Until it does,
-//! every CFD run is refused with this message; the analytic body runs the whole pipeline.
+//! The CFD adapter: the only file that touches the flow solver's API. It turns a case into a
+//! `flow::FlowConfig` and a one-DOF `flow::FreeBody`, and steps `Simulation::step_free`.
 
-use crate::case::{Case, Setup};
+use crate::case::{Case, Setup, TurbulenceCase, WallCase};
 use crate::oscillate::{OscillatingBody, Sample, StepError};
+use flow::{FlowConfig, FlowError, Fluid, FreeBody, GridSpec, Simulation, Turbulence, Wall};
 use std::path::Path;
 
 /// A body on its spring in the flow solver.
-pub struct CfdBody;
+pub struct CfdBody {
+    sim: Simulation,
+    free: FreeBody,
+    dof: usize,
+}
+
+/// The flow solver's configuration for a case.
+pub fn flow_config(case: &Case, setup: &Setup) -> FlowConfig {
+    let g = &setup.grid;
+    FlowConfig {
+        grid: GridSpec {
+            h: g.h,
+            uniform_half_size: g.uniform_half_size,
+            far_field: g.far_field,
+            stretch: g.stretch,
+            symmetry: g.symmetry,
+        },
+        fluid: Fluid {
+            rho: case.fluid.rho,
+            nu: case.fluid.nu,
+        },
+        body: case.body.clone(),
+        pivot: case.pivot,
+        turbulence: match case.turbulence {
+            TurbulenceCase::Laminar => Turbulence::Laminar,
+            TurbulenceCase::Smagorinsky { cs } => Turbulence::Smagorinsky { cs },
+        },
+        wall: match case.wall {
+            WallCase::NoSlip => Wall::NoSlip,
+            WallCase::FreeSlip => Wall::FreeSlip,
+        },
+    }
+}
+
+/// One free DOF on its spring; only the fluid force along it moves the body (thesis §3.2.3).
+fn free_body(setup: &Setup) -> FreeBody {
+    let dof = setup.mode.index();
+    let mut free = [false; 6];
+    free[dof] = true;
+    let mut mass = [[0.0; 6]; 6];
+    for (i, row) in mass.iter_mut().enumerate() {
+        // Fixed DOFs keep their prescribed (zero) velocity; their mass only keeps the matrix
+        // regular.
+        row[i] = setup.mass;
+    }
+    let mut stiffness = [0.0; 6];
+    stiffness[dof] = setup.spring;
+    let mut equilibrium = [0.0; 6];
+    equilibrium[dof] = setup.equilibrium;
+    FreeBody {
+        free,
+        mass,
+        stiffness,
+        equilibrium,
+        external: [0.0; 6],
+    }
+}
+
+fn flow_err(e: FlowError) -> StepError {
+    match e {
+        FlowError::Diverged { .. } => StepError::Diverged(e.to_string()),
+        other => StepError::Solver(other.to_string()),
+    }
+}
 
 impl CfdBody {
-    pub fn new(_case: &Case, _setup: &Setup) -> anyhow::Result<Self> {
-        anyhow::bail!("the flow solver (crate flow, issue 3) is not available in this build yet")
+    /// A fresh simulation, body at rest at q = 0 (e_i from the spring's equilibrium).
+    pub fn new(case: &Case, setup: &Setup) -> anyhow::Result<Self> {
+        let mut sim = Simulation::new(flow_config(case, setup))
+            .map_err(|e| anyhow::anyhow!("{}: {e}", case.name()))?;
+        sim.set_body_state([0.0; 6], [0.0; 6]);
+        Ok(Self {
+            sim,
+            free: free_body(setup),
+            dof: setup.mode.index(),
+        })
     }
-    pub fn resume(_case: &Case, _setup: &Setup, _path: &Path) -> anyhow::Result<(Self, f64)> {
-        anyhow::bail!("the flow solver (crate flow, issue 3) is not available in this build yet")
+
+    /// Continue from a checkpoint; returns the body and the checkpoint's time.
+    pub fn resume(case: &Case, setup: &Setup, path: &Path) -> anyhow::Result<(Self, f64)> {
+        let sim = Simulation::load_checkpoint(flow_config(case, setup), path)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        let t = sim.time();
+        Ok((
+            Self {
+                sim,
+                free: free_body(setup),
+                dof: setup.mode.index(),
+            },
+            t,
+        ))
     }
 }
 
 impl OscillatingBody for CfdBody {
-    fn step(&mut self, _dt: f64) -> Result<Sample, StepError> {
-        Err(StepError::Solver("flow solver not available".into()))
+    fn step(&mut self, dt: f64) -> Result<Sample, StepError> {
+        let info = self.sim.step_free(dt, &self.free).map_err(flow_err)?;
+        let st = self.sim.state();
+        Ok(Sample {
+            t: self.sim.time(),
+            q: st.q[self.dof],
+            v: st.v[self.dof],
+            force: info.force[self.dof],
+        })
     }
+
     fn cells(&self) -> usize {
-        0
+        self.sim.cells()
+    }
+
+    fn save_checkpoint(&self, path: &Path) -> std::io::Result<()> {
+        self.sim.save_checkpoint(path)
     }
 }

@@ -14,7 +14,6 @@ pub mod oscillate;
 pub mod period;
 pub mod reference;
 pub mod results;
-mod shape;
 pub mod studies;
 
 use case::{Case, Setup};
