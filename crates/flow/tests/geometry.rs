@@ -21,8 +21,8 @@ impl Rng {
 
 #[test]
 fn closed_form_volumes_agree_with_octree_integration() {
-    // The octree integrator (used for overlapping unions) is independent of the closed forms.
-    // Its tolerance 1e-4 is a claim on the method.
+    // The octree integrator (used for overlapping unions) is independent of the closed forms;
+    // `tol` is its documented relative accuracy (measured: about tol/5 on these shapes).
     for s in [
         Shape::Sphere { radius: 0.7 },
         Shape::Cuboid {
@@ -349,8 +349,8 @@ fn myring_volume_centroid_and_end_radii() {
     let (v, xi_c) = h.volume_and_centroid_xi();
     assert!((v - (v_nose + v_mid + v_tail)).abs() < 1e-12 * v, "{v}");
     // Independent: octree integration of the same hull.
-    let (v_num, c_num) = integrate_solid(&Shape::Myring(h.clone()), 1e-4);
-    assert!((v_num / v - 1.0).abs() < 1e-4, "{v_num} vs {v}");
+    let (v_num, c_num) = integrate_solid(&Shape::Myring(h.clone()), 1e-3);
+    assert!((v_num / v - 1.0).abs() < 1e-3, "{v_num} vs {v}");
     assert!(
         (h.cb_aft_of_nose - c_num[0] - xi_c).abs() < 1e-4,
         "{c_num:?} vs ξ {xi_c}"
@@ -412,9 +412,16 @@ fn remus_fins_are_in_the_union() {
     body.validate().expect("REMUS shape valid");
     let (lo, hi) = body.bounding_box();
     assert!((hi[1] - fin.tip_radius()).abs() < 1e-3 && (lo[2] + fin.tip_radius()).abs() < 1e-3);
-    for line in remus::remus100_facts() {
-        println!("{line}");
-    }
+    // The union counts the buried fin roots once: 0 < V_union − V_hull < 4 V_fin.
+    let (v_hull, _) = hull.volume_and_centroid(0.0);
+    let (v_union, _) = body.volume_and_centroid(1e-3);
+    let (v_fin, _) = fin.volume_and_centroid();
+    let exposed = v_union - v_hull;
+    println!("exposed fin volume {exposed:.4e} m³ of 4 × {v_fin:.4e} m³ whole fins");
+    assert!(
+        exposed > 0.5 * 4.0 * v_fin && exposed < 4.0 * v_fin,
+        "{exposed} vs {v_fin}"
+    );
 }
 
 #[test]

@@ -2,8 +2,8 @@
 //!
 //! The closest point is x_i = a_i² y_i / (t + a_i²) with t the root of
 //! F(t) = Σ (a_i y_i / (t + a_i²))² − 1 (t > −a_min²). With s = t + a_min² (no cancellation
-//! in the denominators) F is convex and decreasing on s > 0; it is solved by Newton's method
-//! safeguarded with bisection on the bracket [s_lo, s_hi] where F(s_lo) ≥ 0 ≥ F(s_hi).
+//! in the denominators) it is solved by Newton's method on the concave (F + 1)^(−1/2) − 1,
+//! started at a lower bound of the root, so the iterates rise monotonically to it.
 
 /// Signed distance (negative inside) of `p` to the ellipsoid with semi-axes `semi`.
 /// Sign exact (from Σ (p_i/a_i)² < 1); magnitude converged to ~1e-14 relative.
@@ -19,39 +19,36 @@ pub fn ellipsoid_distance(semi: [f64; 3], p: [f64; 3]) -> f64 {
     let mut y = order.map(|i| p[i].abs());
     y[0] = y[0].max(1e-13 * a[0]);
     let shift = [0.0, a[1] * a[1] - a[0] * a[0], a[2] * a[2] - a[0] * a[0]];
-    let f_and_df = |s: f64| {
-        let (mut f, mut df) = (-1.0, 0.0);
+    // Newton on H(s) = Φ(s)^(−1/2) − 1, Φ = F + 1 = Σ q_i². Φ^(−1/2) is the power mean of
+    // order −2 of the (affine in s) values (s + shift_i)/(a_i y_i), hence concave: Newton
+    // started left of the root (H < 0) climbs monotonically to it; for one dominant term H
+    // is linear and one step suffices.
+    let h_and_dh = |s: f64| {
+        let (mut phi, mut dphi) = (0.0, 0.0);
         for i in 0..3 {
             let q = a[i] * y[i] / (s + shift[i]);
-            f += q * q;
-            df -= 2.0 * q * q / (s + shift[i]);
+            phi += q * q;
+            dphi -= 2.0 * q * q / (s + shift[i]);
         }
-        (f, df)
+        let inv_sqrt = 1.0 / phi.sqrt();
+        (inv_sqrt - 1.0, -0.5 * inv_sqrt / phi * dphi)
     };
-    // Bracket: each term ≤ 1 at the root gives s ≥ a_i y_i − shift_i; F(|a∘y|) ≤ 0.
-    let mut s_lo = (0..3)
+    // Lower bound: each q_i ≤ 1 at the root gives s ≥ a_i y_i − shift_i (> 0 for i = 0).
+    let mut s = (0..3)
         .map(|i| a[i] * y[i] - shift[i])
         .fold(0.0f64, f64::max);
-    let mut s_hi = (0..3).map(|i| (a[i] * y[i]).powi(2)).sum::<f64>().sqrt();
-    let mut s = 0.5 * (s_lo + s_hi);
-    for _ in 0..200 {
-        let (f, df) = f_and_df(s);
-        if f > 0.0 {
-            s_lo = s;
-        } else {
-            s_hi = s;
-        }
-        let newton = s - f / df;
-        let next = if newton > s_lo && newton < s_hi {
-            newton
-        } else {
-            0.5 * (s_lo + s_hi)
-        };
-        if (next - s).abs() <= 1e-15 * s.max(a[0] * a[0] * 1e-30) || s_hi - s_lo <= 1e-16 * s_hi {
-            s = next;
+    for _ in 0..100 {
+        let (hv, dh) = h_and_dh(s);
+        if hv >= 0.0 || dh <= 0.0 {
             break;
         }
+        let next = s - hv / dh;
+        // Quadratic convergence: a step of 1e-12·s leaves an error ~1e-24·s.
+        let done = next - s <= 1e-12 * s;
         s = next;
+        if done {
+            break;
+        }
     }
     let mut d2 = 0.0;
     for i in 0..3 {

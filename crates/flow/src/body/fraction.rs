@@ -39,29 +39,74 @@ pub fn face_fluid_fraction(
         1 => (0, 2),
         _ => (0, 1),
     };
-    let sdf = |u: f64, v: f64| {
-        let mut x = centre;
-        x[i] += u;
-        x[j] += v;
-        shape.distance(x)
+    let half = [0.5 * size[0], 0.5 * size[1]];
+    let d_centre = shape.distance(centre);
+    if d_centre.abs() >= (half[0] * half[0] + half[1] * half[1]).sqrt() {
+        return (if d_centre > 0.0 { 1.0 } else { 0.0 }, centre);
+    }
+    // SDF samples on the (2^(D+1) + 1)² lattice that the quadtree's centres and corners lie on,
+    // evaluated once each (siblings share corners, a parent's corners are its children's).
+    let mut cache = FaceLattice {
+        values: [f64::NAN; LATTICE * LATTICE],
+        centre,
+        axes: (i, j),
+        step: [
+            size[0] / (LATTICE - 1) as f64,
+            size[1] / (LATTICE - 1) as f64,
+        ],
+        shape,
     };
-    let area = size[0] * size[1];
-    let tol_e = 2.0 * FRACTION_TOL * size[0].min(size[1]);
+    let mid = (LATTICE / 2) as i32;
+    cache.values[mid as usize * (LATTICE + 1)] = d_centre;
+    let tol_e = FACE_TOL_FACTOR * FRACTION_TOL * size[0].min(size[1]);
     let mut acc = [0.0; 3];
-    face_node(
-        &sdf,
-        [0.0, 0.0],
-        [0.5 * size[0], 0.5 * size[1]],
-        0,
-        tol_e,
-        &mut acc,
-    );
+    face_node(&mut cache, [mid, mid], mid, 0, tol_e, &mut acc);
+    let area = size[0] * size[1];
     let mut centroid = centre;
     if acc[0] > 0.0 {
         centroid[i] += acc[1] / acc[0];
         centroid[j] += acc[2] / acc[0];
     }
     ((acc[0] / area).clamp(0.0, 1.0), centroid)
+}
+
+/// Points per side of the face lattice: leaves at depth MAX_DEPTH have half-size one step.
+const LATTICE: usize = (2 << MAX_DEPTH) + 1;
+/// Face leaf tolerance: tol_e = FACTOR·TOL·h. A leaf errs by ≈ e·s/3, the leaves along a
+/// chord by ≈ e·h/3; the factor 3 is that bound (measured errors are ~10× below TOL).
+const FACE_TOL_FACTOR: f64 = 3.0;
+
+struct FaceLattice<'a> {
+    values: [f64; LATTICE * LATTICE],
+    centre: [f64; 3],
+    axes: (usize, usize),
+    step: [f64; 2],
+    shape: &'a Shape,
+}
+
+impl FaceLattice<'_> {
+    fn get(&mut self, iu: i32, iv: i32) -> f64 {
+        let k = iu as usize + LATTICE * iv as usize;
+        let v = self.values[k];
+        if !v.is_nan() {
+            return v;
+        }
+        let mut x = self.centre;
+        let mid = (LATTICE / 2) as f64;
+        x[self.axes.0] += (iu as f64 - mid) * self.step[0];
+        x[self.axes.1] += (iv as f64 - mid) * self.step[1];
+        let d = self.shape.distance(x);
+        self.values[k] = d;
+        d
+    }
+    /// Local (u, v) of a lattice point, relative to the face centre.
+    fn uv(&self, iu: i32, iv: i32) -> [f64; 2] {
+        let mid = (LATTICE / 2) as f64;
+        [
+            (iu as f64 - mid) * self.step[0],
+            (iv as f64 - mid) * self.step[1],
+        ]
+    }
 }
 
 /// Fraction of the axis-aligned box cell (centre, full side lengths `size`) lying in fluid.
@@ -180,44 +225,46 @@ fn solid_octree(
 }
 
 fn face_node(
-    sdf: &impl Fn(f64, f64) -> f64,
-    c: [f64; 2],
-    h: [f64; 2],
+    lat: &mut FaceLattice,
+    c: [i32; 2],
+    half: i32,
     depth: u32,
     tol_e: f64,
     acc: &mut [f64; 3],
 ) {
-    let d0 = sdf(c[0], c[1]);
+    let d0 = lat.get(c[0], c[1]);
+    let h = [half as f64 * lat.step[0], half as f64 * lat.step[1]];
+    let cuv = lat.uv(c[0], c[1]);
     let half_diagonal = (h[0] * h[0] + h[1] * h[1]).sqrt();
     let a = 4.0 * h[0] * h[1];
     if d0 >= half_diagonal {
         acc[0] += a;
-        acc[1] += a * c[0];
-        acc[2] += a * c[1];
+        acc[1] += a * cuv[0];
+        acc[2] += a * cuv[1];
         return;
     }
     if d0 <= -half_diagonal {
         return;
     }
-    let dmm = sdf(c[0] - h[0], c[1] - h[1]);
-    let dpm = sdf(c[0] + h[0], c[1] - h[1]);
-    let dmp = sdf(c[0] - h[0], c[1] + h[1]);
-    let dpp = sdf(c[0] + h[0], c[1] + h[1]);
+    let dmm = lat.get(c[0] - half, c[1] - half);
+    let dpm = lat.get(c[0] + half, c[1] - half);
+    let dmp = lat.get(c[0] - half, c[1] + half);
+    let dpp = lat.get(c[0] + half, c[1] + half);
     let nonlinearity = (d0 - 0.25 * (dmm + dpm + dmp + dpp)).abs();
     if depth >= MAX_DEPTH || nonlinearity <= tol_e {
         let gu = ((dpm + dpp) - (dmm + dmp)) / (4.0 * h[0]);
         let gv = ((dmp + dpp) - (dmm + dpm)) / (4.0 * h[1]);
         let (area, mu, mv) = clip_rect(h, d0, gu, gv);
         acc[0] += area;
-        acc[1] += mu + area * c[0];
-        acc[2] += mv + area * c[1];
+        acc[1] += mu + area * cuv[0];
+        acc[2] += mv + area * cuv[1];
         return;
     }
-    let q = [0.5 * h[0], 0.5 * h[1]];
-    for (su, sv) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+    let q = half / 2;
+    for (su, sv) in [(-1, -1), (1, -1), (-1, 1), (1, 1)] {
         face_node(
-            sdf,
-            [c[0] + su * q[0], c[1] + sv * q[1]],
+            lat,
+            [c[0] + su * q, c[1] + sv * q],
             q,
             depth + 1,
             tol_e,

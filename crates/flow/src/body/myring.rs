@@ -156,6 +156,52 @@ impl MyringHull {
     /// brackets the nearest one, then the stationary condition
     /// g(s) = (s − ξ) + (r(s) − ρ) r'(s) = 0 is solved by the Illinois method.
     fn piece_dist2(&self, xi: f64, rho: f64, lo: f64, hi: f64) -> f64 {
+        // Fast path: Newton on g from the foot guess ξ, accepted only if it converges inside
+        // the piece to a minimum (g' > 0); otherwise the scan below.
+        let mut s = xi.clamp(lo, hi);
+        for _ in 0..12 {
+            let (r, dr, ddr) = self.radius_slope_curvature(s);
+            let g = (s - xi) + (r - rho) * dr;
+            let dg = 1.0 + dr * dr + (r - rho) * ddr;
+            if dg <= 0.0 {
+                break;
+            }
+            let next = s - g / dg;
+            if !(next >= lo && next <= hi) {
+                break;
+            }
+            if (next - s).abs() <= 1e-12 * self.d {
+                let r = self.radius_and_slope(next).0;
+                let d2 = (next - xi).powi(2) + (r - rho).powi(2);
+                let ends = |e: f64| (e - xi).powi(2) + (self.radius_and_slope(e).0 - rho).powi(2);
+                return d2.min(ends(lo)).min(ends(hi));
+            }
+            s = next;
+        }
+        self.piece_dist2_scan(xi, rho, lo, hi)
+    }
+
+    /// r, r', r'' (for the Newton fast path).
+    fn radius_slope_curvature(&self, xi: f64) -> (f64, f64, f64) {
+        let (r, dr) = self.radius_and_slope(xi);
+        if xi <= self.nose_length() {
+            // r = R w^(1/n): r'' = r [ (1/n)(1/n − 1) (w'/w)² + (1/n) w''/w ].
+            let z = (xi + self.a_offset - self.a) / self.a;
+            let w = (1.0 - z * z).max(1e-300);
+            let dw = -2.0 * z / self.a;
+            let ddw = -2.0 / (self.a * self.a);
+            let m = 1.0 / self.n;
+            (r, dr, r * (m * (m - 1.0) * (dw / w).powi(2) + m * ddw / w))
+        } else if xi <= self.forward_length() {
+            (r, dr, 0.0)
+        } else {
+            let tau = xi - self.forward_length();
+            let (ca, cb) = self.tail_coefficients();
+            (r, dr, -2.0 * ca + 6.0 * cb * tau)
+        }
+    }
+
+    fn piece_dist2_scan(&self, xi: f64, rho: f64, lo: f64, hi: f64) -> f64 {
         const SCAN: usize = 8;
         let dist2 = |s: f64| {
             let r = self.radius_and_slope(s).0;

@@ -94,7 +94,7 @@ pub fn remus100_facts() -> Vec<String> {
     let f = fin(0.0);
     let (v_fin, _) = f.volume_and_centroid();
     let with_fins = Shape::remus100(true);
-    let (v_all, c_all) = with_fins.volume_and_centroid(1e-5);
+    let (v_all, c_all) = with_fins.volume_and_centroid(1e-4);
     vec![
         format!(
             "REMUS 100 Myring hull (Prestero Table 2.1), l_f = a + b − a_offset = {:.4} m (exact; the table rounds to 0.828), length l = {:.4} m",

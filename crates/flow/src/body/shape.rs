@@ -55,10 +55,18 @@ impl Shape {
             Shape::Ellipsoid { semi_axes } => ellipsoid_distance(*semi_axes, x),
             Shape::Myring(hull) => hull.distance(x),
             Shape::Fin(fin) => fin.distance(x),
-            Shape::Union(parts) => parts
-                .iter()
-                .map(|s| s.distance(x))
-                .fold(f64::INFINITY, f64::min),
+            Shape::Union(parts) => {
+                // A part whose bounding box is farther than the best distance so far cannot
+                // be the nearest (box distance ≤ true distance outside the box).
+                let mut best = f64::INFINITY;
+                for part in parts {
+                    if best < f64::INFINITY && box_distance(part.bounding_box(), x) >= best {
+                        continue;
+                    }
+                    best = best.min(part.distance(x));
+                }
+                best
+            }
             Shape::Translated { offset, shape } => {
                 shape.distance([x[0] - offset[0], x[1] - offset[1], x[2] - offset[2]])
             }
@@ -165,6 +173,12 @@ impl Shape {
             }
         }
     }
+}
+
+/// Distance from x to an axis-aligned box (0 inside it).
+fn box_distance((lo, hi): ([f64; 3], [f64; 3]), x: [f64; 3]) -> f64 {
+    let d = [0, 1, 2].map(|k| (lo[k] - x[k]).max(x[k] - hi[k]).max(0.0));
+    norm(d)
 }
 
 fn norm(x: [f64; 3]) -> f64 {
