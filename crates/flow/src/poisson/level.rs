@@ -216,6 +216,22 @@ impl Level {
                 }
             }
         }
+        // Boundary faces are now in the diagonal; zero them so `offdiag_sum` can read a
+        // missing neighbour times 0. (`set_wet_areas` rewrites them on the next update.)
+        for d in 0..3 {
+            let mut m = self.n;
+            m[d] += 1;
+            for k in 0..m[2] {
+                for j in 0..m[1] {
+                    for i in 0..m[0] {
+                        let idx = [i, j, k];
+                        if idx[d] == 0 || idx[d] == self.n[d] {
+                            self.cond[d][face_index(self.n, d, idx)] = 0.0;
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// Σ over interior faces of cond·x_nb for cell (i, j, k) = c.
@@ -229,25 +245,20 @@ impl Level {
         let fy = i + nx * (j + (ny + 1) * k);
         let (cx, cy, cz) = (&self.cond[0], &self.cond[1], &self.cond[2]);
         let plane = nx * ny;
-        let mut s = 0.0;
-        if i > 0 {
-            s += cx[fx] * *x.add(c - 1);
-        }
-        if i + 1 < nx {
-            s += cx[fx + 1] * *x.add(c + 1);
-        }
-        if j > 0 {
-            s += cy[fy] * *x.add(c - nx);
-        }
-        if j + 1 < ny {
-            s += cy[fy + nx] * *x.add(c + nx);
-        }
-        if k > 0 {
-            s += cz[c] * *x.add(c - plane);
-        }
-        if k + 1 < nz {
-            s += cz[c + plane] * *x.add(c + plane);
-        }
+        // Boundary faces carry cond = 0 (see `finish`), so a missing neighbour is replaced
+        // by the cell itself times 0: no branches in the hot loop.
+        let oim = (i > 0) as usize;
+        let oip = (i + 1 < nx) as usize;
+        let ojm = nx * (j > 0) as usize;
+        let ojp = nx * (j + 1 < ny) as usize;
+        let okm = plane * (k > 0) as usize;
+        let okp = plane * (k + 1 < nz) as usize;
+        let s = cx[fx] * *x.add(c - oim)
+            + cx[fx + 1] * *x.add(c + oip)
+            + cy[fy] * *x.add(c - ojm)
+            + cy[fy + nx] * *x.add(c + ojp)
+            + cz[c] * *x.add(c - okm)
+            + cz[c + plane] * *x.add(c + okp);
         s
     }
 
