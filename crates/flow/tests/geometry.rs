@@ -458,3 +458,56 @@ fn shapes_read_from_ron_and_validate() {
         "radius"
     );
 }
+
+#[test]
+fn remus_hull_section_from_face_fractions() {
+    // Faces of a 5 mm grid in the plane z = z0 against the exact section of the body of
+    // revolution, ∫ 2√(r(ξ)² − z0²) dξ (smooth: r > z0 on all of [0, l], both ends flat).
+    let hull = remus::hull();
+    let shape = Shape::Myring(hull.clone());
+    let h = 0.005;
+    let z0 = 0.0131;
+    let n_parts = 4000;
+    let l = hull.length();
+    let exact: f64 = (0..n_parts)
+        .map(|k| {
+            // Composite 3-point Gauss–Legendre.
+            let (a, b) = (
+                l * k as f64 / n_parts as f64,
+                l * (k + 1) as f64 / n_parts as f64,
+            );
+            let (m, r) = (0.5 * (a + b), 0.5 * (b - a));
+            let w = [
+                (0.0, 8.0 / 9.0),
+                (0.6f64.sqrt(), 5.0 / 9.0),
+                (-(0.6f64.sqrt()), 5.0 / 9.0),
+            ];
+            w.iter()
+                .map(|(x, wt)| {
+                    let rr = hull.radius(m + r * x);
+                    wt * r * 2.0 * (rr * rr - z0 * z0).max(0.0).sqrt()
+                })
+                .sum::<f64>()
+        })
+        .sum();
+    let (nx, ny) = ((l / h) as i64 + 4, (hull.d / h) as i64 + 4);
+    let (mut solid, mut cut) = (0.0, 0usize);
+    for i in -2..nx {
+        for j in -ny / 2..=ny / 2 {
+            let c = [
+                hull.cb_aft_of_nose - (i as f64 + 0.37) * h,
+                (j as f64 + 0.21) * h,
+                z0,
+            ];
+            let (f, _) = face_fluid_fraction(&shape, c, 2, [h, h]);
+            solid += (1.0 - f) * h * h;
+            if f > 0.0 && f < 1.0 {
+                cut += 1;
+            }
+        }
+    }
+    let err = solid - exact;
+    println!("REMUS section z0 = {z0}: {solid:.8} vs {exact:.8} m², error {:.2e} of a face per cut face ({cut} cut)", err / (h * h * cut as f64));
+    // Claim: ≤ 1e-4 of a face area per cut face (errors are systematic, so summed linearly).
+    assert!(err.abs() < 1e-4 * h * h * cut as f64, "{solid} vs {exact}");
+}

@@ -444,12 +444,7 @@ mod tests {
             g[a] = 1.0;
             let (v, m) = box_halfspace(h, 0.1, g);
             // {x_a > −0.1}: slab of thickness h_a + 0.1.
-            let mut area = 4.0;
-            for k in 0..3 {
-                if k != a {
-                    area *= h[k];
-                }
-            }
+            let area = 4.0 * h[(a + 1) % 3] * h[(a + 2) % 3];
             assert!((v - area * (h[a] + 0.1)).abs() < 1e-14, "axis {a}: {v}");
             assert!((m[a] - area * 0.5 * (h[a] * h[a] - 0.01)).abs() < 1e-14);
         }
