@@ -94,8 +94,26 @@ fn random_rhs(n: usize) -> Vec<f64> {
 #[derive(Clone, Copy, Debug)]
 enum Case {
     Uniform,
+    UniformSphere,
     Stretched,
     StretchedSphere,
+    /// GridSpec-like: core [0,1] of n/2 cells, ratio 1.1 out to a fixed far field at 8.
+    FarFieldSphere,
+}
+
+/// Core [0, 1] of `n_core` cells, then cells growing by `ratio` until the far field `far`
+/// (the last cell clipped to end exactly there), as `GridSpec` builds it.
+fn far_field_widths(n_core: usize, ratio: f64, far: f64) -> Vec<f64> {
+    let h = 1.0 / n_core as f64;
+    let mut w = vec![h; n_core];
+    let (mut x, mut wi) = (1.0, h);
+    while x < far - 1e-12 {
+        wi *= ratio;
+        let step = wi.min(far - x);
+        w.push(step);
+        x += step;
+    }
+    w
 }
 
 /// The three study cases at n³ cells. Uniform: [0,1]³. Stretched: core [0,1] with n/2 cells,
@@ -103,10 +121,14 @@ enum Case {
 fn case(kind: Case, n: usize) -> (PoissonGrid, [Vec<f64>; 3]) {
     let g = match kind {
         Case::Uniform => octant_grid(vec![1.0 / n as f64; n]),
+        Case::UniformSphere => octant_grid(vec![2.0 / n as f64; n]),
+        Case::FarFieldSphere => octant_grid(far_field_widths(n / 2, 1.1, 8.0)),
         _ => octant_grid(stretched_widths(n / 2, n / 2, 2.0 / n as f64, 1.1)),
     };
     let beta = match kind {
-        Case::StretchedSphere => sphere_apertures(&g, 0.5),
+        Case::StretchedSphere | Case::UniformSphere | Case::FarFieldSphere => {
+            sphere_apertures(&g, 0.5)
+        }
         _ => ones(&g),
     };
     (g, beta)
@@ -114,6 +136,7 @@ fn case(kind: Case, n: usize) -> (PoissonGrid, [Vec<f64>; 3]) {
 
 fn iterations(kind: Case, n: usize) -> usize {
     let (g, beta) = case(kind, n);
+    assert!(g.n[0] <= 160, "keep the study within memory");
     let mut solver = Poisson::new(g.clone(), [&beta[0], &beta[1], &beta[2]]);
     let rhs = random_rhs(g.cells());
     let mut p = vec![0.0; g.cells()];
@@ -150,9 +173,24 @@ fn poisson_converges_on_body_case_with_bounded_iterations() {
 #[test]
 #[ignore = "study: prints the iteration table (run with --ignored --nocapture)"]
 fn poisson_iteration_table() {
-    for kind in [Case::Uniform, Case::Stretched, Case::StretchedSphere] {
+    let kinds = [
+        Case::Uniform,
+        Case::UniformSphere,
+        Case::Stretched,
+        Case::StretchedSphere,
+        Case::FarFieldSphere,
+    ];
+    for kind in kinds {
         for n in [32, 64, 128] {
-            println!("{kind:?} {n}³: {} iterations", iterations(kind, n));
+            let (g, _) = case(kind, n);
+            let w = &g.widths[0];
+            let aspect = w.iter().fold(0.0f64, |a, b| a.max(*b))
+                / w.iter().fold(f64::INFINITY, |a, b| a.min(*b));
+            println!(
+                "{kind:?} n={n} cells {:?}, max aspect {aspect:.0}: {} iterations",
+                g.n,
+                iterations(kind, n)
+            );
         }
     }
 }
