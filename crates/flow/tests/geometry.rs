@@ -511,3 +511,61 @@ fn remus_hull_section_from_face_fractions() {
     // Claim: ≤ 1e-4 of a face area per cut face (errors are systematic, so summed linearly).
     assert!(err.abs() < 1e-4 * h * h * cut as f64, "{solid} vs {exact}");
 }
+
+#[test]
+fn fin_distance_is_a_tight_lower_bound() {
+    // Dense samples of the fin's exposed surface (both faces, tip cap, blunt trailing edge):
+    // the sampled distance d_b overestimates the true one by at most δ (half the sample
+    // diagonal), so a lower bound must give d ≤ d_b and, within the lean factor
+    // (documented ≈ 4 %), d ≥ 0.95·(d_b − δ).
+    let fin = remus::fin(90.0);
+    let shape = Shape::Fin(fin.clone());
+    let naca = |x: f64| {
+        5.0 * fin.thickness_ratio
+            * (0.2969 * x.sqrt() - 0.1260 * x - 0.3516 * x * x + 0.2843 * x.powi(3)
+                - 0.1015 * x.powi(4))
+    };
+    let (ns, nu) = (300, 300);
+    let mut pts = Vec::new();
+    for i in 0..=ns {
+        let s = fin.root_radius + fin.span * i as f64 / ns as f64;
+        let c =
+            fin.root_chord + (fin.tip_chord - fin.root_chord) * (s - fin.root_radius) / fin.span;
+        let x_le = fin.x_post + fin.post_chord_fraction * c;
+        for k in 0..=nu {
+            let u = k as f64 / nu as f64;
+            let xc = u * u; // cluster at the round leading edge
+            let t = c * naca(xc);
+            for side in [-1.0, 1.0] {
+                pts.push([x_le - c * xc, side * t, s]); // fin at 90°: span along +z, thickness along −y
+            }
+            if i == ns {
+                for f in 1..10 {
+                    pts.push([x_le - c * xc, t * (f as f64 / 5.0 - 1.0), s]);
+                }
+            }
+        }
+    }
+    let spacing = (fin.span / ns as f64).max(fin.root_chord * 2.0 / nu as f64);
+    let delta = 0.5 * spacing * 2f64.sqrt();
+    let mut rng = Rng(4242);
+    let mut checked = 0;
+    for _ in 0..60 {
+        let s = fin.root_radius + 0.01 + (fin.span + 0.01) * rng.next();
+        let x = fin.x_post + 0.04 - 0.13 * rng.next();
+        let y = 0.03 * rng.sym();
+        let p = [x, y, s];
+        let d = shape.distance(p);
+        if d <= 2e-3 {
+            continue; // inside or too close for the sampled reference
+        }
+        let db = pts
+            .iter()
+            .map(|q| ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt())
+            .fold(f64::INFINITY, f64::min);
+        assert!(d <= db + 1e-12, "not a lower bound at {p:?}: {d} vs {db}");
+        assert!(d >= 0.95 * (db - delta), "too loose at {p:?}: {d} vs {db}");
+        checked += 1;
+    }
+    assert!(checked > 20);
+}

@@ -11,12 +11,15 @@
 //! coordinate, by Simpson's rule between its breakpoints). Otherwise the node is split.
 //!
 //! Accuracy: a leaf of size s cut by a surface of curvature κ errs by ≈ κ s³/24 (faces) or
-//! ≈ κ s⁴/24 (cells); with tol_e = 2·TOL·h (faces) and 3·TOL·h (cells) the total error is
-//! about TOL = 1e-4 of the face area / cell volume (measured in the tests: sphere volume
-//! from cell fractions within 1e-4 at 8 cells per radius; plane cuts exact). Depth is capped
-//! at 4 (leaves h/16), where a kink (edge, fin, union seam) ends the refinement.
-//! Cost: 1 SDF evaluation for a face or cell away from the surface; about 20–80 for a cut
-//! face, more for a cut cell.
+//! ≈ κ s⁴/24 (cells), i.e. ≈ e·s/3 with e the nonlinearity above; with tol_e = 3·TOL·h the
+//! total is ≲ TOL = 1e-4 of the face area / cell volume. Measured (tests/geometry.rs):
+//! sphere R = 8h, Σ cell fractions → volume within 1.5e-5; disc sections of that sphere from
+//! face fractions within 2.5e-5 (≈ 6e-5 of a face per cut face); REMUS hull section on a
+//! 5 mm grid within 3.7e-5 of a face per cut face; plane cuts exact to rounding. Depth is
+//! capped at 4 (leaves h/16), where a kink (edge, fin, union seam) ends the refinement.
+//! Cost: one SDF evaluation for a face or cell away from the surface; for a cut face the
+//! SDF on at most a 33 × 33 lattice, typically 20–120 evaluations (sphere R = 16h: ≈ 5 µs
+//! per cut face; REMUS hull at h = 5 mm ≈ 20 µs, with fins ≈ 50 µs, one core).
 
 use super::Shape;
 
