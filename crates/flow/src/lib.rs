@@ -1,3 +1,145 @@
 //! Cartesian-grid incompressible Navier–Stokes with an immersed moving body.
+//!
+//! Body-fixed frame, absolute velocity (team brief; docs/numerics.md): the grid moves with the
+//! body, so the cut-cell apertures and the Poisson operator are constant for a whole run; the
+//! unknown is the inertial fluid velocity in body axes. The pressure force is taken
+//! consistently with the discrete operator, F_j = Σ_c p_c g_{c,j}, and a free body is coupled
+//! exactly (one Poisson solve per step) through precomputed unit-velocity pressure fields.
+//!
+//! Entry point: [`Simulation`].
+
 pub mod body;
+mod checkpoint;
+pub mod convection;
+mod coupling;
+pub mod diffusion;
+pub mod flow;
+pub mod grid;
+pub mod mask;
+pub mod par;
 pub mod poisson;
+pub mod projection;
+mod simulation;
+mod vtk;
+
+pub use body::Shape;
+pub use simulation::Simulation;
+
+use serde::{Deserialize, Serialize};
+
+/// The grid: uniform cells h in a box around the pivot, stretched beyond.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// Uniform cell size near the body [m].
+    pub h: f64,
+    /// Half-extent of the uniform-cell box, centred on the pivot [m].
+    pub uniform_half_size: [f64; 3],
+    /// Distance from the pivot to each far boundary [m].
+    pub far_field: f64,
+    /// Geometric growth ratio per cell beyond the uniform box (1 < r ≤ 1.1).
+    pub stretch: f64,
+    /// Mirror plane x=0 / y=0 / z=0 through the pivot: keep the + half.
+    pub symmetry: [bool; 3],
+}
+
+/// The fluid.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fluid {
+    /// Density [kg/m³].
+    pub rho: f64,
+    /// Kinematic viscosity [m²/s]; 0 is the inviscid mode.
+    pub nu: f64,
+}
+
+/// Eddy-viscosity closure.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum Turbulence {
+    Laminar,
+    /// ν_t = (C_s Δ)² |S|.
+    Smagorinsky {
+        cs: f64,
+    },
+}
+
+/// Wall condition on the body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Wall {
+    NoSlip,
+    FreeSlip,
+}
+
+/// Everything that defines a flow case.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlowConfig {
+    pub grid: GridSpec,
+    pub fluid: Fluid,
+    /// Body shape in body-frame coordinates [m].
+    pub body: Shape,
+    /// Pivot (body-frame point the grid is centred on and moments are taken about) [m].
+    pub pivot: [f64; 3],
+    pub turbulence: Turbulence,
+    pub wall: Wall,
+}
+
+/// Rigid-body state. Index order = amfile::Dof order (surge, sway, heave, roll, pitch, yaw).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BodyState {
+    /// Displacement [m] and rotation angles [rad] from the start (∫ v dt, trapezoidal).
+    pub q: [f64; 6],
+    /// Body velocity (u v w p q r) [m/s, rad/s], body axes.
+    pub v: [f64; 6],
+    /// Its rate over the last step.
+    pub a: [f64; 6],
+}
+
+/// A body with some degrees of freedom free, on springs.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FreeBody {
+    pub free: [bool; 6],
+    /// Rigid/virtual mass matrix about the pivot (whole body, also under symmetry planes).
+    pub mass: [[f64; 6]; 6],
+    /// Spring force −stiffness_i (q_i − equilibrium_i).
+    pub stiffness: [f64; 6],
+    pub equilibrium: [f64; 6],
+    /// Constant external force/moment (body axes, about the pivot).
+    pub external: [f64; 6],
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    pub dt: f64,
+    pub poisson_iterations: usize,
+    /// Largest absolute fluid velocity on the grid [m/s].
+    pub max_velocity: f64,
+    /// Fluid force and moment on the body (whole body), body axes, about the pivot.
+    pub force: [f64; 6],
+}
+
+/// Why a run could not go on.
+#[derive(Debug, thiserror::Error)]
+pub enum FlowError {
+    #[error("invalid input: {0}")]
+    Invalid(casefile::FieldError),
+    #[error("flow diverged at step {step}, t = {time:.6e} s: |u| = {max_velocity:.3e} m/s at {location:?}")]
+    Diverged {
+        step: u64,
+        time: f64,
+        location: [f64; 3],
+        max_velocity: f64,
+    },
+    #[error(transparent)]
+    Poisson(#[from] poisson::PoissonError),
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+}
+
+impl From<casefile::FieldError> for FlowError {
+    fn from(e: casefile::FieldError) -> Self {
+        FlowError::Invalid(e)
+    }
+}

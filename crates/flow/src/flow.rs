@@ -1,0 +1,265 @@
+//! The flow state on the grid and the momentum predictor.
+//!
+//! Unknowns: the absolute fluid velocity in body-frame components on the faces (u_d on the
+//! d-faces), the pressure on the cells. One step (team brief):
+//!
+//! ```text
+//! u* = u^n + Δt·[(1 + r/2) R^n − (r/2) R^{n−1}],  r = Δt/Δt_prev   (AB2; Euler on the first step)
+//! R  = −∇·((u−w)u) − Ω×u + ∇·(2(ν+ν_t)S(u))
+//! ```
+//!
+//! followed by the projection (projection.rs). Under no-slip the stencil links that reach into
+//! the body are replaced by the wall at its true distance (wall links of mask.rs), treated
+//! point-implicitly so that a wall close to a node costs no stability.
+
+use crate::convection::{self, Frame};
+use crate::diffusion;
+use crate::grid::{Grid, Side, PAD};
+use crate::mask::{rigid_velocity, Mask};
+use crate::par;
+
+/// Velocity, pressure and work arrays of one flow.
+#[derive(Clone)]
+pub struct Flow {
+    pub grid: Grid,
+    pub mask: Mask,
+    pub pivot: [f64; 3],
+    pub rho: f64,
+    pub nu: f64,
+    /// Smagorinsky constant, `None` for laminar flow.
+    pub cs: Option<f64>,
+    /// No-slip (wall links carry the wall stress) or free-slip (they carry none).
+    pub no_slip: bool,
+    /// Velocity per component, padded layout.
+    pub u: [Vec<f64>; 3],
+    /// Predicted velocity u*.
+    pub ustar: [Vec<f64>; 3],
+    /// R^n (being formed) and R^{n−1} (AB2 history).
+    pub rhs: [Vec<f64>; 3],
+    pub rhs_prev: [Vec<f64>; 3],
+    /// Eddy viscosity at the cells (padded; empty when laminar).
+    pub nu_t: Vec<f64>,
+    /// Pressure at the cells, padded, ghosts 0 (Dirichlet far field).
+    pub p: Vec<f64>,
+}
+
+impl Flow {
+    pub fn new(
+        grid: Grid,
+        mask: Mask,
+        pivot: [f64; 3],
+        rho: f64,
+        nu: f64,
+        cs: Option<f64>,
+        no_slip: bool,
+    ) -> Self {
+        let z = || vec![0.0; grid.len];
+        let nu_t = if cs.is_some() { z() } else { Vec::new() };
+        Self {
+            u: [z(), z(), z()],
+            ustar: [z(), z(), z()],
+            rhs: [z(), z(), z()],
+            rhs_prev: [z(), z(), z()],
+            p: z(),
+            nu_t,
+            grid,
+            mask,
+            pivot,
+            rho,
+            nu,
+            cs,
+            no_slip,
+        }
+    }
+
+    /// Set the rigid faces of `field` to the rigid velocity v.
+    pub fn set_rigid(mask: &Mask, pivot: [f64; 3], v: &[f64; 6], field: &mut [Vec<f64>; 3]) {
+        for d in 0..3 {
+            for r in &mask.rigid[d] {
+                field[d][r.padded] = rigid_velocity(v, r.x, pivot, d);
+            }
+        }
+    }
+
+    /// Fill the ghost layers of u (symmetry: mirror; far field: still fluid).
+    pub fn fill_ghosts(grid: &Grid, u: &mut [Vec<f64>; 3]) {
+        for dir in 0..3 {
+            let n = grid.n[dir];
+            let sdir = grid.stride[dir];
+            let (a, b) = ((dir + 1) % 3, (dir + 2) % 3);
+            for comp in 0..3 {
+                let field = &mut u[comp];
+                let normal = comp == dir;
+                for ib in 0..grid.dim[b] {
+                    for ia in 0..grid.dim[a] {
+                        let base = ia * grid.stride[a] + ib * grid.stride[b];
+                        let at = |i: usize| base + i * sdir;
+                        for (s, side) in grid.side[dir].iter().enumerate() {
+                            match (side, normal) {
+                                (Side::Symmetry, true) => {
+                                    let f0 = if s == 0 { PAD } else { PAD + n };
+                                    field[at(f0)] = 0.0;
+                                    for g in 1..=PAD {
+                                        let (gi, ii) = if s == 0 {
+                                            (f0 - g, f0 + g)
+                                        } else {
+                                            (f0 + g, f0 - g)
+                                        };
+                                        field[at(gi)] = -field[at(ii)];
+                                    }
+                                }
+                                (Side::Symmetry, false) => {
+                                    if s == 0 {
+                                        for g in 1..=PAD {
+                                            field[at(PAD - g)] =
+                                                field[at((PAD + g - 1).min(PAD + n - 1))];
+                                        }
+                                    } else {
+                                        // Ghost cells n, n+1 and the spare slot n+2.
+                                        for g in 1..=PAD + 1 {
+                                            let ii = (PAD + n).saturating_sub(g).max(PAD);
+                                            field[at(PAD + n - 1 + g)] = field[at(ii)];
+                                        }
+                                    }
+                                }
+                                (Side::FarField, true) => {
+                                    for g in 1..=PAD {
+                                        let gi = if s == 0 { PAD - g } else { PAD + n + g };
+                                        field[at(gi)] = 0.0;
+                                    }
+                                }
+                                (Side::FarField, false) => {
+                                    if s == 0 {
+                                        for g in 1..=PAD {
+                                            field[at(PAD - g)] = 0.0;
+                                        }
+                                    } else {
+                                        for gi in PAD + n..grid.dim[dir] {
+                                            field[at(gi)] = 0.0;
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Fill ghost cells of a cell field by copying the adjacent cell (eddy viscosity).
+    fn fill_cell_ghosts(grid: &Grid, c: &mut [f64]) {
+        for dir in 0..3 {
+            let n = grid.n[dir];
+            let sdir = grid.stride[dir];
+            let (a, b) = ((dir + 1) % 3, (dir + 2) % 3);
+            for ib in 0..grid.dim[b] {
+                for ia in 0..grid.dim[a] {
+                    let base = ia * grid.stride[a] + ib * grid.stride[b];
+                    for g in 0..PAD {
+                        c[base + g * sdir] = c[base + PAD * sdir];
+                    }
+                    for gi in PAD + n..grid.dim[dir] {
+                        c[base + gi * sdir] = c[base + (PAD + n - 1) * sdir];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Momentum predictor: u* from u^n with AB2 (`dt_prev = None`: first step, Euler).
+    /// `frame` is the grid's rigid motion at t^n; `v_wall` the body velocity the no-slip wall
+    /// takes in the implicit wall term.
+    pub fn predict(&mut self, dt: f64, dt_prev: Option<f64>, frame: &Frame, v_wall: &[f64; 6]) {
+        Self::fill_ghosts(&self.grid, &mut self.u);
+        let g = &self.grid;
+        let plane = g.stride[2];
+        if let Some(cs) = self.cs {
+            let u = &self.u;
+            par::for_planes(&mut self.nu_t, plane, PAD..PAD + g.n[2], |kp, out| {
+                diffusion::smagorinsky(g, u, cs, kp, out)
+            });
+            Self::fill_cell_ghosts(g, &mut self.nu_t);
+        }
+        let nu_t = if self.cs.is_some() {
+            Some(&self.nu_t[..])
+        } else {
+            None
+        };
+        let (c_new, c_old) = match dt_prev {
+            Some(dtp) => {
+                let r = dt / dtp;
+                (1.0 + 0.5 * r, 0.5 * r)
+            }
+            None => (1.0, 0.0),
+        };
+        for d in 0..3 {
+            let hi = PAD + g.n[2] + usize::from(d == 2);
+            let u = &self.u;
+            let nu = self.nu;
+            par::for_planes(&mut self.rhs[d], plane, PAD..hi, |kp, out| {
+                out.iter_mut().for_each(|x| *x = 0.0);
+                convection::add(g, u, d, frame, kp, out);
+                if nu > 0.0 || nu_t.is_some() {
+                    diffusion::add(g, u, d, nu, nu_t, kp, out);
+                }
+            });
+        }
+        // No-slip: take the explicit links into the body out of R (they go implicit below).
+        for l in &self.mask.wall_links {
+            let un = &self.u[l.comp];
+            let nu_l = self.nu + nu_t.map_or(0.0, |nt| nt[l.padded]);
+            let inner = un[(l.padded as isize + l.offset) as usize];
+            self.rhs[l.comp][l.padded] -=
+                nu_l * l.area_over_volume * (inner - un[l.padded]) / l.dist;
+        }
+        for d in 0..3 {
+            let hi = PAD + g.n[2] + usize::from(d == 2);
+            let (u, rhs, prev) = (&self.u[d], &self.rhs[d], &self.rhs_prev[d]);
+            let sym = g.side[d];
+            let nd = g.n[d];
+            par::for_planes(&mut self.ustar[d], plane, PAD..hi, |kp, out| {
+                let base = kp * plane;
+                let mut hi_ij = [PAD + g.n[0], PAD + g.n[1]];
+                if d < 2 {
+                    hi_ij[d] += 1;
+                }
+                for jp in PAD..hi_ij[1] {
+                    for ip in PAD..hi_ij[0] {
+                        let idx = g.at(ip, jp, kp);
+                        let pd = [ip, jp, kp][d];
+                        let on_sym = (pd == PAD && sym[0] == Side::Symmetry)
+                            || (pd == PAD + nd && sym[1] == Side::Symmetry);
+                        out[idx - base] = if on_sym {
+                            0.0
+                        } else {
+                            u[idx] + dt * (c_new * rhs[idx] - c_old * prev[idx])
+                        };
+                    }
+                }
+            });
+        }
+        // Point-implicit wall term: u*_f ← (u*_f + Δt Σ c_l u_wall) / (1 + Δt Σ c_l).
+        let links = if self.no_slip {
+            &self.mask.wall_links[..]
+        } else {
+            &[]
+        };
+        let mut i = 0;
+        while i < links.len() {
+            let (comp, face) = (links[i].comp, links[i].padded);
+            let (mut num, mut den) = (0.0, 0.0);
+            while i < links.len() && links[i].comp == comp && links[i].padded == face {
+                let l = &links[i];
+                let nu_l = self.nu + nu_t.map_or(0.0, |nt| nt[l.padded]);
+                let c = nu_l * l.area_over_volume / (l.theta * l.dist);
+                num += c * rigid_velocity(v_wall, l.x_wall, self.pivot, comp);
+                den += c;
+                i += 1;
+            }
+            let us = &mut self.ustar[comp][face];
+            *us = (*us + dt * num) / (1.0 + dt * den);
+        }
+        std::mem::swap(&mut self.rhs, &mut self.rhs_prev);
+    }
+}

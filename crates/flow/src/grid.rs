@@ -1,0 +1,261 @@
+//! Tensor-product stretched MAC grid: uniform cells h in a box around the pivot, geometric
+//! stretching beyond it out to the far field, optional mirror planes through the pivot.
+//!
+//! Coordinates are body-frame metres. Every field is stored on one padded index space with
+//! [`PAD`] ghost layers on each side (and one extra slot on the high side, so that the faces
+//! `0..=n` of a direction fit): padded index `ip = i + PAD` for cell `i` or face `i` (face i lies
+//! between cells i−1 and i).
+
+use crate::poisson::{Boundary, PoissonGrid};
+use crate::GridSpec;
+use casefile::{require_positive, FieldError};
+
+/// Ghost layers on each side (the upwind-biased convection stencil reaches two cells).
+pub const PAD: usize = 2;
+
+/// What bounds the domain on one side of one direction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// Mirror plane: zero normal velocity, mirrored tangential velocity, Neumann pressure.
+    Symmetry,
+    /// Still fluid: u = 0 outside, p = 0 on the boundary face (Dirichlet).
+    FarField,
+}
+
+/// The grid and its padded coordinate tables.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    /// Cells per direction.
+    pub n: [usize; 3],
+    /// Padded extents (`n + 2·PAD + 1`).
+    pub dim: [usize; 3],
+    /// Strides of the padded index space.
+    pub stride: [usize; 3],
+    /// Length of one padded field.
+    pub len: usize,
+    /// Edge (face) coordinates at padded index ip, ghosts mirrored.
+    pub edge: [Vec<f64>; 3],
+    /// Cell widths at padded index ip.
+    pub width: [Vec<f64>; 3],
+    /// Cell-centre coordinates at padded index ip.
+    pub centre: [Vec<f64>; 3],
+    /// Distance between the cell centres either side of face ip (half a width at a boundary
+    /// face, as in the Poisson operator's Dirichlet condition).
+    pub link: [Vec<f64>; 3],
+    /// Boundary kind, `[d][0]` low side, `[d][1]` high side.
+    pub side: [[Side; 2]; 3],
+}
+
+impl Grid {
+    /// Grid from the case's [`GridSpec`], centred on `pivot`.
+    pub fn from_spec(spec: &GridSpec, pivot: [f64; 3]) -> Result<Self, FieldError> {
+        require_positive("grid.h", spec.h)?;
+        if !(spec.stretch > 1.0 && spec.stretch <= 1.1) {
+            return Err(FieldError::new(
+                "grid.stretch",
+                format!("must lie in (1, 1.1], got {}", spec.stretch),
+            ));
+        }
+        for (d, l) in spec.uniform_half_size.iter().enumerate() {
+            require_positive(&format!("grid.uniform_half_size[{d}]"), *l)?;
+        }
+        require_positive("grid.far_field", spec.far_field)?;
+        let mut edges: [Vec<f64>; 3] = Default::default();
+        let mut side = [[Side::FarField; 2]; 3];
+        for d in 0..3 {
+            let n_uniform = (spec.uniform_half_size[d] / spec.h - 1e-9).ceil().max(1.0) as usize;
+            let box_edge = n_uniform as f64 * spec.h;
+            if spec.far_field <= box_edge * (1.0 + 1e-12) {
+                return Err(FieldError::new(
+                    "grid.far_field",
+                    format!(
+                        "must lie beyond the uniform box ({box_edge} m from the pivot in direction {d}), got {}",
+                        spec.far_field
+                    ),
+                ));
+            }
+            // Half-line from the pivot outwards: uniform cells, then geometric growth.
+            let mut half = vec![0.0];
+            for m in 1..=n_uniform {
+                half.push(m as f64 * spec.h);
+            }
+            let mut w = spec.h;
+            while *half.last().unwrap_or(&0.0) < spec.far_field * (1.0 - 1e-12) {
+                w *= spec.stretch;
+                let last = *half.last().unwrap_or(&0.0);
+                half.push(last + w);
+            }
+            let e: Vec<f64> = if spec.symmetry[d] {
+                side[d][0] = Side::Symmetry;
+                half.iter().map(|x| pivot[d] + x).collect()
+            } else {
+                let mut e: Vec<f64> = half.iter().rev().map(|x| pivot[d] - x).collect();
+                e.extend(half.iter().skip(1).map(|x| pivot[d] + x));
+                e
+            };
+            edges[d] = e;
+        }
+        Ok(Self::from_edges(edges, side))
+    }
+
+    /// Grid from explicit edge coordinates (`n + 1` per direction) and boundary kinds.
+    pub fn from_edges(edges: [Vec<f64>; 3], side: [[Side; 2]; 3]) -> Self {
+        let n = [edges[0].len() - 1, edges[1].len() - 1, edges[2].len() - 1];
+        let dim = [n[0] + 2 * PAD + 1, n[1] + 2 * PAD + 1, n[2] + 2 * PAD + 1];
+        let stride = [1, dim[0], dim[0] * dim[1]];
+        let len = dim[0] * dim[1] * dim[2];
+        let mut edge: [Vec<f64>; 3] = Default::default();
+        let mut width: [Vec<f64>; 3] = Default::default();
+        let mut centre: [Vec<f64>; 3] = Default::default();
+        let mut link: [Vec<f64>; 3] = Default::default();
+        for d in 0..3 {
+            let e = &edges[d];
+            let nd = n[d];
+            // Padded edges: ghost edges mirror the first/last cells' widths.
+            let mut ep = vec![0.0; dim[d]];
+            for i in 0..=nd {
+                ep[i + PAD] = e[i];
+            }
+            for g in 1..=PAD {
+                ep[PAD - g] = 2.0 * e[0] - e[g.min(nd)];
+            }
+            for g in 1..=(dim[d] - PAD - nd - 1) {
+                ep[PAD + nd + g] = 2.0 * e[nd] - e[nd - g.min(nd)];
+            }
+            let mut wp = vec![0.0; dim[d]];
+            let mut cp = vec![0.0; dim[d]];
+            for ip in 0..dim[d] - 1 {
+                wp[ip] = ep[ip + 1] - ep[ip];
+                cp[ip] = 0.5 * (ep[ip + 1] + ep[ip]);
+            }
+            wp[dim[d] - 1] = wp[dim[d] - 2];
+            cp[dim[d] - 1] = ep[dim[d] - 1] + 0.5 * wp[dim[d] - 1];
+            let mut lp = vec![0.0; dim[d]];
+            for ip in 1..dim[d] {
+                lp[ip] = cp[ip] - cp[ip - 1];
+            }
+            lp[0] = lp[1];
+            // Boundary faces: half a cell, as the Poisson operator's Dirichlet distance.
+            lp[PAD] = 0.5 * wp[PAD];
+            lp[PAD + nd] = 0.5 * wp[PAD + nd - 1];
+            edge[d] = ep;
+            width[d] = wp;
+            centre[d] = cp;
+            link[d] = lp;
+        }
+        Self {
+            n,
+            dim,
+            stride,
+            len,
+            edge,
+            width,
+            centre,
+            link,
+            side,
+        }
+    }
+
+    /// Number of (physical) cells.
+    pub fn cells(&self) -> usize {
+        self.n[0] * self.n[1] * self.n[2]
+    }
+
+    /// Padded index of (padded) coordinates.
+    #[inline(always)]
+    pub fn at(&self, ip: usize, jp: usize, kp: usize) -> usize {
+        ip + self.stride[1] * jp + self.stride[2] * kp
+    }
+
+    /// Smallest cell width.
+    pub fn h_min(&self) -> f64 {
+        (0..3)
+            .map(|d| {
+                (PAD..PAD + self.n[d])
+                    .map(|i| self.width[d][i])
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The Poisson solver's view of this grid.
+    pub fn poisson_grid(&self) -> PoissonGrid {
+        let widths = [0, 1, 2].map(|d| self.width[d][PAD..PAD + self.n[d]].to_vec());
+        let boundary = self.side.map(|s| {
+            s.map(|x| match x {
+                Side::Symmetry => Boundary::Neumann,
+                Side::FarField => Boundary::Dirichlet,
+            })
+        });
+        PoissonGrid {
+            n: self.n,
+            widths,
+            boundary,
+        }
+    }
+
+    /// Physical domain bounds `[lo, hi]` per direction.
+    pub fn bounds(&self) -> [[f64; 2]; 3] {
+        [0, 1, 2].map(|d| [self.edge[d][PAD], self.edge[d][PAD + self.n[d]]])
+    }
+
+    /// Padded index of Poisson cell c and back: cell (i,j,k) ↔ padded (i+PAD, …).
+    #[inline(always)]
+    pub fn cell_index(&self, i: usize, j: usize, k: usize) -> usize {
+        self.at(i + PAD, j + PAD, k + PAD)
+    }
+
+    /// Physical cell range in padded indices for direction d.
+    pub fn cell_range(&self, d: usize) -> std::ops::Range<usize> {
+        PAD..PAD + self.n[d]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> GridSpec {
+        GridSpec {
+            h: 0.1,
+            uniform_half_size: [0.5, 0.3, 0.3],
+            far_field: 3.0,
+            stretch: 1.1,
+            symmetry: [false, true, true],
+        }
+    }
+
+    #[test]
+    fn stretched_grid_reaches_far_field_and_grows_geometrically() {
+        let g = Grid::from_spec(&spec(), [0.0; 3]).unwrap();
+        let b = g.bounds();
+        assert!(b[0][0] <= -3.0 && b[0][1] >= 3.0);
+        assert_eq!(b[1][0], 0.0);
+        assert!(b[1][1] >= 3.0);
+        // Uniform cells in the box, ratio 1.1 beyond.
+        let w = &g.width[0];
+        let mid = PAD + g.n[0] / 2;
+        assert!((w[mid] - 0.1).abs() < 1e-12);
+        assert!((w[mid + 6] / w[mid + 5] - 1.1).abs() < 1e-12);
+        assert_eq!(g.side[1][0], Side::Symmetry);
+    }
+
+    #[test]
+    fn bad_spec_names_field() {
+        let mut s = spec();
+        s.stretch = 1.2;
+        assert_eq!(
+            Grid::from_spec(&s, [0.0; 3]).unwrap_err().field,
+            "grid.stretch"
+        );
+        let mut s = spec();
+        s.far_field = 0.4;
+        assert_eq!(
+            Grid::from_spec(&s, [0.0; 3]).unwrap_err().field,
+            "grid.far_field"
+        );
+        let mut s = spec();
+        s.h = 0.0;
+        assert_eq!(Grid::from_spec(&s, [0.0; 3]).unwrap_err().field, "grid.h");
+    }
+}

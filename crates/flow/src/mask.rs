@@ -1,0 +1,364 @@
+//! The body on the grid: face apertures β, the body-flux vectors g_{c,j}, the faces that carry
+//! the rigid velocity, and the no-slip wall links.
+//!
+//! Body flux (team brief): for the rigid velocity V = (U, Ω) about the pivot, the flux the body
+//! surface pushes into cell c is q_c = Σ_j V_j g_{c,j} with
+//!
+//! ```text
+//! g_{c,j} = −Σ_{faces f of c} β_f area_f (e_j(x_f) · n_f,out),
+//! e_j(x) = unit vector j (j < 3),   e_j(x) = e_{j−3} × (x − x_pivot) (j ≥ 3),
+//! ```
+//!
+//! x_f the wet centroid of the face. A rigid field is divergence-free, so the closed surface
+//! (wet faces + body surface inside c) carries zero net flux and g_{c,j} is exactly the flux of
+//! e_j through the body surface inside c: continuity reads D_β u + q = 0. The same vectors give
+//! the pressure force F_j = Σ_c p_c g_{c,j} (force.rs).
+
+use crate::grid::{Grid, PAD};
+
+/// What the mask needs from a body shape (body-frame coordinates, metres).
+pub trait Geometry: Sync {
+    /// Signed distance, negative inside.
+    fn distance(&self, x: [f64; 3]) -> f64;
+    /// Wet fraction of the axis-aligned face centred at `centre`, normal to `axis`, with side
+    /// lengths `size` along the two other axes in increasing axis order, and its wet centroid.
+    fn face_fraction(&self, centre: [f64; 3], axis: usize, size: [f64; 2]) -> (f64, [f64; 3]);
+    /// Fluid volume fraction of the axis-aligned cell (centre, side lengths).
+    fn cell_fraction(&self, centre: [f64; 3], size: [f64; 3]) -> f64;
+}
+
+/// No body at all (periodic-like verification boxes).
+pub struct NoBody;
+
+impl Geometry for NoBody {
+    fn distance(&self, _x: [f64; 3]) -> f64 {
+        f64::INFINITY
+    }
+    fn face_fraction(&self, centre: [f64; 3], _axis: usize, _size: [f64; 2]) -> (f64, [f64; 3]) {
+        (1.0, centre)
+    }
+    fn cell_fraction(&self, _centre: [f64; 3], _size: [f64; 3]) -> f64 {
+        1.0
+    }
+}
+
+/// A cut cell: its padded index, its Poisson index and its six body-flux components.
+#[derive(Clone, Debug)]
+pub struct BodyCell {
+    pub padded: usize,
+    pub cell: usize,
+    pub g: [f64; 6],
+}
+
+/// A face whose velocity is the rigid-body velocity (solid, or under no-slip a face whose
+/// centre lies inside the body).
+#[derive(Clone, Debug)]
+pub struct RigidFace {
+    pub padded: usize,
+    pub x: [f64; 3],
+}
+
+/// A stencil link from a fluid velocity node to a node inside the body (no-slip): the
+/// diffusion uses the wall at fraction `theta` of the link instead of the inner node.
+#[derive(Clone, Debug)]
+pub struct WallLink {
+    /// Velocity component and padded face index of the fluid node.
+    pub comp: usize,
+    pub padded: usize,
+    /// Padded index offset to the inner neighbour (same component).
+    pub offset: isize,
+    /// Direction of the link and its distance between nodes.
+    pub dir: usize,
+    pub dist: f64,
+    /// Wall position along the link, as a fraction of `dist` (φ_f / (φ_f − φ_nb)).
+    pub theta: f64,
+    /// Link area over the momentum-cell volume [1/m], and the link area [m²].
+    pub area_over_volume: f64,
+    pub area: f64,
+    /// Wall point (where the rigid velocity is taken).
+    pub x_wall: [f64; 3],
+}
+
+/// The body's imprint on the grid.
+#[derive(Clone, Debug)]
+pub struct Mask {
+    /// Face apertures per direction, padded layout.
+    pub beta: [Vec<f64>; 3],
+    /// Cut cells with their body-flux vectors.
+    pub body_cells: Vec<BodyCell>,
+    /// Faces set to the rigid velocity, per component.
+    pub rigid: [Vec<RigidFace>; 3],
+    /// No-slip wall links.
+    pub wall_links: Vec<WallLink>,
+    /// Fluid volume of the cut cells minus full volume (sum), for diagnostics [m³]: the
+    /// body volume the apertures imply is not needed by the method; kept for reports.
+    pub cut_cells: usize,
+}
+
+/// Face centre of component-d face at padded (ip, jp, kp).
+#[inline]
+pub fn face_centre(g: &Grid, d: usize, p: [usize; 3]) -> [f64; 3] {
+    let mut x = [0.0; 3];
+    for e in 0..3 {
+        x[e] = if e == d {
+            g.edge[e][p[e]]
+        } else {
+            g.centre[e][p[e]]
+        };
+    }
+    x
+}
+
+/// Rigid unit field j at x (translation e_j or rotation e_{j−3} × (x − pivot)).
+#[inline]
+pub fn unit_field(j: usize, x: [f64; 3], pivot: [f64; 3]) -> [f64; 3] {
+    let mut v = [0.0; 3];
+    if j < 3 {
+        v[j] = 1.0;
+    } else {
+        let r = [x[0] - pivot[0], x[1] - pivot[1], x[2] - pivot[2]];
+        let a = j - 3;
+        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+        // e_a × r: component b = −r_c, component c = r_b.
+        v[b] = -r[c];
+        v[c] = r[b];
+    }
+    v
+}
+
+/// Rigid velocity U + Ω × (x − pivot), component d.
+#[inline]
+pub fn rigid_velocity(v: &[f64; 6], x: [f64; 3], pivot: [f64; 3], d: usize) -> f64 {
+    let r = [x[0] - pivot[0], x[1] - pivot[1], x[2] - pivot[2]];
+    let (e, f) = ((d + 1) % 3, (d + 2) % 3);
+    v[d] + v[3 + e] * r[f] - v[3 + f] * r[e]
+}
+
+impl Mask {
+    /// Build the mask of `body` on `grid`. Under `no_slip` faces whose centre is inside the
+    /// body are rigid and the wall links carry the wall distance; otherwise (free slip) only
+    /// the solid faces are rigid and the links into them carry no stress.
+    pub fn new(grid: &Grid, body: &dyn Geometry, pivot: [f64; 3], no_slip: bool) -> Self {
+        let mut beta: [Vec<f64>; 3] = [
+            vec![1.0; grid.len],
+            vec![1.0; grid.len],
+            vec![1.0; grid.len],
+        ];
+        let mut centroid: [Vec<[f64; 3]>; 3] = Default::default();
+        let mut rigid: [Vec<RigidFace>; 3] = Default::default();
+        let mut phi: [Vec<f64>; 3] = Default::default();
+        let n = grid.n;
+        for d in 0..3 {
+            centroid[d] = vec![[0.0; 3]; grid.len];
+            phi[d] = vec![f64::INFINITY; grid.len];
+            let (a, b) = ((d + 1) % 3, (d + 2) % 3);
+            let mut hi = [PAD + n[0], PAD + n[1], PAD + n[2]];
+            hi[d] += 1;
+            for kp in PAD..hi[2] {
+                for jp in PAD..hi[1] {
+                    for ip in PAD..hi[0] {
+                        let p = [ip, jp, kp];
+                        let idx = grid.at(ip, jp, kp);
+                        let x = face_centre(grid, d, p);
+                        let (lo, hi_axis) = (a.min(b), a.max(b));
+                        let size = [grid.width[lo][p[lo]], grid.width[hi_axis][p[hi_axis]]];
+                        let dist = body.distance(x);
+                        phi[d][idx] = dist;
+                        let half_diag = 0.5 * (size[0] * size[0] + size[1] * size[1]).sqrt();
+                        let (frac, xc) = if dist > half_diag * 1.01 {
+                            (1.0, x)
+                        } else if dist < -half_diag * 1.01 {
+                            (0.0, x)
+                        } else {
+                            body.face_fraction(x, d, size)
+                        };
+                        // Slivers below 1e-9 of the face carry nothing measurable and would
+                        // only make the operator stiff.
+                        let frac = if frac < 1e-9 { 0.0 } else { frac.min(1.0) };
+                        beta[d][idx] = frac;
+                        centroid[d][idx] = xc;
+                        if frac == 0.0 || (no_slip && dist <= 0.0) {
+                            rigid[d].push(RigidFace { padded: idx, x });
+                        }
+                    }
+                }
+            }
+        }
+        // A face that borders a wholly solid cell carries no flux, whatever its own fraction:
+        // this settles faces lying exactly in a plane of the surface (a cube's faces on grid
+        // planes), which the face fraction alone counts as wet.
+        for kp in PAD..PAD + n[2] {
+            for jp in PAD..PAD + n[1] {
+                for ip in PAD..PAD + n[0] {
+                    let x = [grid.centre[0][ip], grid.centre[1][jp], grid.centre[2][kp]];
+                    let size = [grid.width[0][ip], grid.width[1][jp], grid.width[2][kp]];
+                    let half_diag =
+                        0.5 * (size[0] * size[0] + size[1] * size[1] + size[2] * size[2]).sqrt();
+                    let dist = body.distance(x);
+                    if dist > -0.5 * (1.0 - 1e-6) * size[0].min(size[1]).min(size[2])
+                        || dist < -half_diag * 1.01
+                    {
+                        continue; // centre in fluid or near it: not wholly solid; or deep inside: faces already dry
+                    }
+                    if body.cell_fraction(x, size) < 1e-9 {
+                        let c = grid.at(ip, jp, kp);
+                        for d in 0..3 {
+                            for f in [c, c + grid.stride[d]] {
+                                if beta[d][f] > 0.0 {
+                                    beta[d][f] = 0.0;
+                                    let p = [
+                                        f % grid.stride[1],
+                                        (f % grid.stride[2]) / grid.stride[1],
+                                        f / grid.stride[2],
+                                    ];
+                                    rigid[d].push(RigidFace {
+                                        padded: f,
+                                        x: face_centre(grid, d, p),
+                                    });
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Body-flux vectors of the cut cells.
+        let mut body_cells = Vec::new();
+        let s = grid.stride;
+        for k in 0..n[2] {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let c = grid.cell_index(i, j, k);
+                    let mut any_cut = false;
+                    let mut any_wet = false;
+                    for d in 0..3 {
+                        for f in [c, c + s[d]] {
+                            any_cut |= beta[d][f] < 1.0;
+                            any_wet |= beta[d][f] > 0.0;
+                        }
+                    }
+                    if !(any_cut && any_wet) {
+                        continue;
+                    }
+                    let mut gc = [0.0; 6];
+                    let pc = [i + PAD, j + PAD, k + PAD];
+                    for d in 0..3 {
+                        let (a, b) = ((d + 1) % 3, (d + 2) % 3);
+                        let area = grid.width[a][pc[a]] * grid.width[b][pc[b]];
+                        for (f, sign) in [(c, -1.0), (c + s[d], 1.0)] {
+                            let wet = beta[d][f] * area;
+                            if wet == 0.0 {
+                                continue;
+                            }
+                            for (j6, gj) in gc.iter_mut().enumerate() {
+                                *gj -= wet * sign * unit_field(j6, centroid[d][f], pivot)[d];
+                            }
+                        }
+                    }
+                    body_cells.push(BodyCell {
+                        padded: c,
+                        cell: i + n[0] * (j + n[1] * k),
+                        g: gc,
+                    });
+                }
+            }
+        }
+        let mut wall_links = Vec::new();
+        {
+            for d in 0..3 {
+                let mut hi = [PAD + n[0], PAD + n[1], PAD + n[2]];
+                hi[d] += 1;
+                for kp in PAD..hi[2] {
+                    for jp in PAD..hi[1] {
+                        for ip in PAD..hi[0] {
+                            let p = [ip, jp, kp];
+                            let idx = grid.at(ip, jp, kp);
+                            let pf = phi[d][idx];
+                            if beta[d][idx] == 0.0 || (no_slip && pf <= 0.0) {
+                                continue;
+                            }
+                            for dir in 0..3 {
+                                for sgn in [-1isize, 1] {
+                                    let mut q = p;
+                                    q[dir] = (p[dir] as isize + sgn) as usize;
+                                    // Stay inside the physical face range.
+                                    let lim = if dir == d {
+                                        n[dir] + PAD
+                                    } else {
+                                        n[dir] + PAD - 1
+                                    };
+                                    if q[dir] < PAD || q[dir] > lim {
+                                        continue;
+                                    }
+                                    let nb = grid.at(q[0], q[1], q[2]);
+                                    let pn = phi[d][nb];
+                                    let inner = beta[d][nb] == 0.0 || (no_slip && pn <= 0.0);
+                                    if !inner {
+                                        continue;
+                                    }
+                                    let theta = if pf > 0.0 && pn < pf {
+                                        (pf / (pf - pn)).clamp(1e-3, 1.0)
+                                    } else {
+                                        1e-3
+                                    };
+                                    let (dist, area, vol) = link_geometry(grid, d, dir, p, sgn);
+                                    let area_over_volume = area / vol;
+                                    let xf = face_centre(grid, d, p);
+                                    let xn = face_centre(grid, d, q);
+                                    let x_wall = [0, 1, 2].map(|e| xf[e] + theta * (xn[e] - xf[e]));
+                                    wall_links.push(WallLink {
+                                        comp: d,
+                                        padded: idx,
+                                        offset: sgn * s[dir] as isize,
+                                        dir,
+                                        dist,
+                                        theta,
+                                        area_over_volume,
+                                        area,
+                                        x_wall,
+                                    });
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let cut_cells = body_cells.len();
+        Self {
+            beta,
+            body_cells,
+            rigid,
+            wall_links,
+            cut_cells,
+        }
+    }
+}
+
+/// Distance between velocity nodes of component d along `dir` from padded face p towards
+/// `sgn`, the link's area and the momentum-cell volume (as diffusion.rs uses them).
+pub fn link_geometry(g: &Grid, d: usize, dir: usize, p: [usize; 3], sgn: isize) -> (f64, f64, f64) {
+    // Momentum cell of face p: spans centre_{i−1}..centre_i in d, one cell width elsewhere.
+    let ext = |e: usize| {
+        if e == d {
+            g.link[e][p[e]]
+        } else {
+            g.width[e][p[e]]
+        }
+    };
+    let vol = ext(0) * ext(1) * ext(2);
+    let area = vol / ext(dir);
+    let dist = if dir == d {
+        // Nodes are faces: distance = cell width between them.
+        if sgn > 0 {
+            g.width[d][p[d]]
+        } else {
+            g.width[d][p[d] - 1]
+        }
+    } else if sgn > 0 {
+        g.link[dir][p[dir] + 1]
+    } else {
+        g.link[dir][p[dir]]
+    };
+    (dist, area, vol)
+}

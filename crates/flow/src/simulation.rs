@@ -1,0 +1,697 @@
+//! The public driver: one flow case, stepped with a prescribed or a free body.
+
+use crate::convection::Frame;
+use crate::flow::Flow;
+use crate::grid::{Grid, PAD};
+use crate::mask::{face_centre, Geometry, Mask};
+use crate::poisson::Poisson;
+use crate::{
+    coupling, projection, BodyState, FlowConfig, FlowError, FreeBody, Shape, StepInfo, Turbulence,
+    Wall,
+};
+use casefile::FieldError;
+
+/// Relative residual of every pressure solve. The force is a sum of p over the cut cells, so
+/// its relative error is of the order of this.
+const POISSON_TOL: f64 = 1e-9;
+const POISSON_MAX_ITER: usize = 20_000;
+/// Local Courant number |u − w| Δt / Δx above which the explicit step is declared diverged.
+const DIVERGED_CFL: f64 = 5.0;
+
+struct ShapeGeometry<'a>(&'a Shape);
+
+impl Geometry for ShapeGeometry<'_> {
+    fn distance(&self, x: [f64; 3]) -> f64 {
+        self.0.distance(x)
+    }
+    fn face_fraction(&self, centre: [f64; 3], axis: usize, size: [f64; 2]) -> (f64, [f64; 3]) {
+        crate::body::face_fluid_fraction(self.0, centre, axis, size)
+    }
+    fn cell_fraction(&self, centre: [f64; 3], size: [f64; 3]) -> f64 {
+        crate::body::cell_fluid_fraction(self.0, centre, size)
+    }
+}
+
+/// A running flow case.
+pub struct Simulation {
+    cfg: FlowConfig,
+    flow: Flow,
+    poisson: Poisson,
+    /// Poisson right-hand side and the solution of the last solve (warm start; under a free
+    /// body this is p_0, the pressure with the free velocities set to zero).
+    rhs_p: Vec<f64>,
+    p_solve: Vec<f64>,
+    /// Full pressure of the last step (Poisson layout).
+    p_full: Vec<f64>,
+    /// L⁻¹ g_j per DOF, computed when first needed (free DOFs only).
+    unit_p: [Option<Vec<f64>>; 6],
+    state: BodyState,
+    time: f64,
+    steps: u64,
+    dt_prev: Option<f64>,
+    force: [f64; 6],
+    /// Whole-body factor per force component under the mirror planes (0: cancels).
+    sym_factor: [f64; 6],
+    partials: Vec<(f64, usize)>,
+}
+
+impl Simulation {
+    /// Build the case; bad input names the field.
+    pub fn new(cfg: FlowConfig) -> Result<Self, FlowError> {
+        casefile::require_positive("fluid.rho", cfg.fluid.rho)?;
+        if !(cfg.fluid.nu >= 0.0 && cfg.fluid.nu.is_finite()) {
+            return Err(FieldError::new(
+                "fluid.nu",
+                format!("must be finite and ≥ 0, got {}", cfg.fluid.nu),
+            )
+            .into());
+        }
+        for (d, x) in cfg.pivot.iter().enumerate() {
+            casefile::require_finite(&format!("pivot[{d}]"), *x)?;
+        }
+        let cs = match cfg.turbulence {
+            Turbulence::Laminar => None,
+            Turbulence::Smagorinsky { cs } => {
+                if !(cs >= 0.0 && cs.is_finite()) {
+                    return Err(FieldError::new(
+                        "turbulence.cs",
+                        format!("must be finite and ≥ 0, got {cs}"),
+                    )
+                    .into());
+                }
+                Some(cs)
+            }
+        };
+        cfg.body.validate()?;
+        let grid = Grid::from_spec(&cfg.grid, cfg.pivot)?;
+        // The body must lie in the uniform box (mirrored about the symmetry planes).
+        let bb = cfg.body.bounding_box();
+        for d in 0..3 {
+            let n_uniform = (cfg.grid.uniform_half_size[d] / cfg.grid.h - 1e-9)
+                .ceil()
+                .max(1.0);
+            let half = n_uniform * cfg.grid.h;
+            if bb.0[d] < cfg.pivot[d] - half || bb.1[d] > cfg.pivot[d] + half {
+                return Err(FieldError::new(
+                    "body",
+                    format!("bounding box [{}, {}] in direction {d} leaves the uniform box [{}, {}] (grid.uniform_half_size)", bb.0[d], bb.1[d], cfg.pivot[d] - half, cfg.pivot[d] + half),
+                )
+                .into());
+            }
+        }
+        let mask = Mask::new(
+            &grid,
+            &ShapeGeometry(&cfg.body),
+            cfg.pivot,
+            cfg.wall == Wall::NoSlip,
+        );
+        Ok(Self::from_parts(cfg.clone(), grid, mask, cs))
+    }
+
+    /// Assemble from a grid and mask (also used by the verification tests without a body).
+    pub(crate) fn from_parts(cfg: FlowConfig, grid: Grid, mask: Mask, cs: Option<f64>) -> Self {
+        let nc = grid.cells();
+        let beta_cells: [Vec<f64>; 3] =
+            [0, 1, 2].map(|d| to_poisson_faces(&grid, &mask.beta[d], d));
+        let poisson = Poisson::new(
+            grid.poisson_grid(),
+            [&beta_cells[0], &beta_cells[1], &beta_cells[2]],
+        );
+        let mut sym_factor = [1.0; 6];
+        for d in 0..3 {
+            let mirrored = grid.side[d]
+                .iter()
+                .filter(|s| **s == crate::grid::Side::Symmetry)
+                .count();
+            for (j, f) in sym_factor.iter_mut().enumerate() {
+                let survives = if j < 3 { j != d } else { j - 3 == d };
+                *f *= if survives {
+                    2f64.powi(mirrored as i32)
+                } else if mirrored > 0 {
+                    0.0
+                } else {
+                    1.0
+                };
+            }
+        }
+        let partials = vec![(0.0, 0); grid.dim[2]];
+        let flow = Flow::new(
+            grid,
+            mask,
+            cfg.pivot,
+            cfg.fluid.rho,
+            cfg.fluid.nu,
+            cs,
+            cfg.wall == Wall::NoSlip,
+        );
+        Self {
+            cfg,
+            flow,
+            poisson,
+            rhs_p: vec![0.0; nc],
+            p_solve: vec![0.0; nc],
+            p_full: vec![0.0; nc],
+            unit_p: Default::default(),
+            state: BodyState::default(),
+            time: 0.0,
+            steps: 0,
+            dt_prev: None,
+            force: [0.0; 6],
+            sym_factor,
+            partials,
+        }
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.flow.grid.cells()
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.steps
+    }
+
+    /// The case.
+    pub fn config(&self) -> &FlowConfig {
+        &self.cfg
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.flow.grid
+    }
+
+    /// The flow fields (velocity, pressure) for diagnostics.
+    pub fn flow(&self) -> &Flow {
+        &self.flow
+    }
+
+    /// Mutable flow fields (initial conditions of verification cases).
+    pub fn flow_mut(&mut self) -> &mut Flow {
+        &mut self.flow
+    }
+
+    /// Set the body's displacement and velocity (rate reset to 0); the rigid faces follow.
+    pub fn set_body_state(&mut self, q: [f64; 6], v: [f64; 6]) {
+        self.state = BodyState { q, v, a: [0.0; 6] };
+        Flow::set_rigid(&self.flow.mask, self.cfg.pivot, &v, &mut self.flow.u);
+    }
+
+    /// Body state.
+    pub fn state(&self) -> &BodyState {
+        &self.state
+    }
+
+    /// Fluid force and moment about the pivot, body axes, from the last step (whole body).
+    pub fn force(&self) -> [f64; 6] {
+        self.force
+    }
+
+    /// Whole-body factor per force component under the mirror planes (0 where the component
+    /// cancels by symmetry).
+    pub fn symmetry_factor(&self) -> [f64; 6] {
+        self.sym_factor
+    }
+
+    /// Time step at Courant number `cfl` for the current flow (convective, relative velocity)
+    /// capped by the explicit viscous limit of AB2; infinite for fluid and body at rest.
+    pub fn cfl_dt(&self, cfl: f64) -> f64 {
+        let (rate, _) = self.max_rate();
+        let conv = if rate > 0.0 {
+            cfl / rate
+        } else {
+            f64::INFINITY
+        };
+        let nu_max = self.flow.nu + self.flow.nu_t.iter().cloned().fold(0.0, f64::max);
+        let h = self.flow.grid.h_min();
+        let visc = if nu_max > 0.0 {
+            h * h / (12.0 * nu_max)
+        } else {
+            f64::INFINITY
+        };
+        conv.min(visc)
+    }
+
+    /// Largest |u − w|/Δx over the faces, with the padded index×3+component where it is.
+    fn max_rate(&self) -> (f64, usize) {
+        let g = &self.flow.grid;
+        let u = &self.flow.u;
+        let frame = Frame {
+            v: self.state.v,
+            pivot: self.cfg.pivot,
+        };
+        let mut partials = vec![(0.0, 0); g.dim[2]];
+        crate::par::max_planes(&mut partials, PAD..PAD + g.n[2] + 1, |kp| {
+            plane_max_rate(g, u, &frame, kp)
+        })
+    }
+
+    /// Advance with the body velocity prescribed at t^{n+1}.
+    pub fn step_prescribed(&mut self, dt: f64, v_new: [f64; 6]) -> Result<StepInfo, FlowError> {
+        self.check_dt(dt)?;
+        self.check_symmetric_velocity("v_new", &v_new)?;
+        let v_n = self.state.v;
+        let frame = Frame {
+            v: v_n,
+            pivot: self.cfg.pivot,
+        };
+        self.flow.predict(dt, self.dt_prev, &frame, &v_new);
+        let f_visc = self.viscous_force(&v_new);
+        Flow::set_rigid(
+            &self.flow.mask,
+            self.cfg.pivot,
+            &v_new,
+            &mut self.flow.ustar,
+        );
+        let scale = self.flow.rho / dt;
+        projection::divergence(
+            &self.flow.grid,
+            &self.flow.mask,
+            &self.flow.ustar,
+            scale,
+            &mut self.rhs_p,
+        );
+        projection::add_body_flux(&self.flow.mask, &v_new, scale, &mut self.rhs_p);
+        let stats = self.poisson.solve(
+            &self.rhs_p,
+            &mut self.p_solve,
+            POISSON_TOL,
+            POISSON_MAX_ITER,
+        )?;
+        self.p_full.copy_from_slice(&self.p_solve);
+        let f_p = self.pressure_force(&self.p_full);
+        self.finish_step(dt, v_new, add6(&f_p, &f_visc), stats.iterations)
+    }
+
+    /// Advance with the DOFs marked free moving under fluid force, springs and external load;
+    /// the other DOFs keep their current velocity.
+    pub fn step_free(&mut self, dt: f64, body: &FreeBody) -> Result<StepInfo, FlowError> {
+        self.check_dt(dt)?;
+        coupling::validate(body)?;
+        for j in 0..6 {
+            if body.free[j] && self.sym_factor[j] == 0.0 {
+                return Err(FieldError::new(
+                    format!("free_body.free[{j}]"),
+                    "this DOF breaks a symmetry plane of the grid",
+                )
+                .into());
+            }
+        }
+        self.check_symmetric_velocity("state.v", &self.state.v.clone())?;
+        for j in 0..6 {
+            if body.free[j] && self.unit_p[j].is_none() {
+                self.unit_p[j] = Some(self.unit_pressure(j)?);
+            }
+        }
+        let v_n = self.state.v;
+        let mut v_fixed = v_n;
+        for j in 0..6 {
+            if body.free[j] {
+                v_fixed[j] = 0.0;
+            }
+        }
+        let frame = Frame {
+            v: v_n,
+            pivot: self.cfg.pivot,
+        };
+        // Rigid (and no-slip wall) velocities explicit at V^n for the free DOFs; exact for the
+        // solid faces, which do not enter D_β.
+        self.flow.predict(dt, self.dt_prev, &frame, &v_n);
+        let f_visc = self.viscous_force(&v_n);
+        Flow::set_rigid(&self.flow.mask, self.cfg.pivot, &v_n, &mut self.flow.ustar);
+        let scale = self.flow.rho / dt;
+        projection::divergence(
+            &self.flow.grid,
+            &self.flow.mask,
+            &self.flow.ustar,
+            scale,
+            &mut self.rhs_p,
+        );
+        projection::add_body_flux(&self.flow.mask, &v_fixed, scale, &mut self.rhs_p);
+        let stats = self.poisson.solve(
+            &self.rhs_p,
+            &mut self.p_solve,
+            POISSON_TOL,
+            POISSON_MAX_ITER,
+        )?;
+        let f0 = add6(&self.pressure_force(&self.p_solve), &f_visc);
+        // K_ij = (ρ/Δt) · S_i Σ_c g_{c,i} (L⁻¹ g_j)_c.
+        let mut k_fluid = [[0.0; 6]; 6];
+        for j in 0..6 {
+            if let Some(x) = &self.unit_p[j] {
+                let fj = self.pressure_force(x);
+                for i in 0..6 {
+                    k_fluid[i][j] = scale * fj[i];
+                }
+            }
+        }
+        let v_new = coupling::solve(body, dt, &v_n, &self.state.q, &v_fixed, &f0, &k_fluid);
+        self.p_full.copy_from_slice(&self.p_solve);
+        for j in 0..6 {
+            if let Some(x) = &self.unit_p[j] {
+                let c = scale * v_new[j];
+                for (p, xj) in self.p_full.iter_mut().zip(x) {
+                    *p += c * xj;
+                }
+            }
+        }
+        let mut force = f0;
+        for (i, f) in force.iter_mut().enumerate() {
+            for j in 0..6 {
+                *f += k_fluid[i][j] * v_new[j];
+            }
+        }
+        self.finish_step(dt, v_new, force, stats.iterations)
+    }
+
+    /// Projection, body update, divergence check.
+    fn finish_step(
+        &mut self,
+        dt: f64,
+        v_new: [f64; 6],
+        force: [f64; 6],
+        iterations: usize,
+    ) -> Result<StepInfo, FlowError> {
+        projection::to_padded(&self.flow.grid, &self.p_full, &mut self.flow.p);
+        let dt_over_rho = dt / self.flow.rho;
+        projection::correct(
+            &self.flow.grid,
+            &self.flow.mask,
+            &self.flow.ustar,
+            &self.flow.p,
+            dt_over_rho,
+            &mut self.flow.u,
+        );
+        Flow::set_rigid(&self.flow.mask, self.cfg.pivot, &v_new, &mut self.flow.u);
+        let v_n = self.state.v;
+        for j in 0..6 {
+            self.state.a[j] = (v_new[j] - v_n[j]) / dt;
+            self.state.q[j] += 0.5 * dt * (v_n[j] + v_new[j]);
+        }
+        self.state.v = v_new;
+        self.time += dt;
+        self.steps += 1;
+        self.dt_prev = Some(dt);
+        self.force = force;
+        let (max_velocity, location) = self.max_velocity();
+        let (rate, at) = {
+            let g = &self.flow.grid;
+            let u = &self.flow.u;
+            let frame = Frame {
+                v: v_new,
+                pivot: self.cfg.pivot,
+            };
+            crate::par::max_planes(&mut self.partials, PAD..PAD + g.n[2] + 1, |kp| {
+                plane_max_rate(g, u, &frame, kp)
+            })
+        };
+        if !max_velocity.is_finite()
+            || !(rate * dt <= DIVERGED_CFL)
+            || force.iter().any(|f| !f.is_finite())
+        {
+            let location = if max_velocity.is_finite() {
+                self.face_position(at)
+            } else {
+                location
+            };
+            return Err(FlowError::Diverged {
+                step: self.steps,
+                time: self.time,
+                location,
+                max_velocity,
+            });
+        }
+        Ok(StepInfo {
+            dt,
+            poisson_iterations: iterations,
+            max_velocity,
+            force,
+        })
+    }
+
+    /// Largest |u| over the faces (NaN wins) and where.
+    fn max_velocity(&mut self) -> (f64, [f64; 3]) {
+        let g = &self.flow.grid;
+        let u = &self.flow.u;
+        let (m, at) = crate::par::max_planes(&mut self.partials, PAD..PAD + g.n[2] + 1, |kp| {
+            let mut best = (f64::NEG_INFINITY, 0);
+            for d in 0..3 {
+                let hi = [
+                    PAD + g.n[0] + usize::from(d == 0),
+                    PAD + g.n[1] + usize::from(d == 1),
+                    PAD + g.n[2] + usize::from(d == 2),
+                ];
+                if kp >= hi[2] {
+                    continue;
+                }
+                for jp in PAD..hi[1] {
+                    for ip in PAD..hi[0] {
+                        let idx = g.at(ip, jp, kp);
+                        let a = u[d][idx].abs();
+                        if a.is_nan() && !best.0.is_nan() || a > best.0 {
+                            best = (a, idx * 3 + d);
+                        }
+                    }
+                }
+            }
+            best
+        });
+        (m, self.face_position(at))
+    }
+
+    fn face_position(&self, code: usize) -> [f64; 3] {
+        let g = &self.flow.grid;
+        let (idx, d) = (code / 3, code % 3);
+        let kp = idx / g.stride[2];
+        let jp = (idx % g.stride[2]) / g.stride[1];
+        let ip = idx % g.stride[1];
+        face_centre(g, d, [ip, jp, kp])
+    }
+
+    fn check_dt(&self, dt: f64) -> Result<(), FlowError> {
+        casefile::require_positive("dt", dt).map_err(FlowError::from)
+    }
+
+    fn check_symmetric_velocity(&self, field: &str, v: &[f64; 6]) -> Result<(), FlowError> {
+        for j in 0..6 {
+            if !v[j].is_finite() {
+                return Err(FieldError::new(format!("{field}[{j}]"), "must be finite").into());
+            }
+            if self.sym_factor[j] == 0.0 && v[j] != 0.0 {
+                return Err(FieldError::new(
+                    format!("{field}[{j}]"),
+                    "must be 0: it breaks a symmetry plane of the grid",
+                )
+                .into());
+            }
+        }
+        Ok(())
+    }
+
+    /// F_j = S_j Σ_c p_c g_{c,j} (serial over the cut cells: deterministic).
+    fn pressure_force(&self, p: &[f64]) -> [f64; 6] {
+        let mut f = [0.0; 6];
+        for bc in &self.flow.mask.body_cells {
+            let pc = p[bc.cell];
+            for j in 0..6 {
+                f[j] += pc * bc.g[j];
+            }
+        }
+        for j in 0..6 {
+            f[j] *= self.sym_factor[j];
+        }
+        f
+    }
+
+    /// Wall shear taken from the momentum the implicit wall term removed from the fluid:
+    /// per link ρ ν A (u*_f − u_wall)/(θ dist) on the body (no-slip only).
+    fn viscous_force(&self, v_wall: &[f64; 6]) -> [f64; 6] {
+        let mut f = [0.0; 6];
+        if !self.flow.no_slip {
+            return f;
+        }
+        let fl = &self.flow;
+        for l in &fl.mask.wall_links {
+            let nu_l = fl.nu
+                + if fl.nu_t.is_empty() {
+                    0.0
+                } else {
+                    fl.nu_t[l.padded]
+                };
+            let ub = crate::mask::rigid_velocity(v_wall, l.x_wall, fl.pivot, l.comp);
+            let fc =
+                fl.rho * nu_l * l.area * (fl.ustar[l.comp][l.padded] - ub) / (l.theta * l.dist);
+            f[l.comp] += fc;
+            let r = [0, 1, 2].map(|e| l.x_wall[e] - fl.pivot[e]);
+            // Moment r × (fc e_comp).
+            let (a, b) = ((l.comp + 1) % 3, (l.comp + 2) % 3);
+            f[3 + a] -= r[b] * fc;
+            f[3 + b] += r[a] * fc;
+        }
+        for j in 0..6 {
+            f[j] *= self.sym_factor[j];
+        }
+        f
+    }
+
+    /// L⁻¹ g_j: the pressure of a unit velocity change of DOF j, times Δt/ρ.
+    fn unit_pressure(&mut self, j: usize) -> Result<Vec<f64>, FlowError> {
+        let mut rhs = vec![0.0; self.cells()];
+        let mut e = [0.0; 6];
+        e[j] = 1.0;
+        projection::add_body_flux(&self.flow.mask, &e, 1.0, &mut rhs);
+        let mut x = vec![0.0; self.cells()];
+        self.poisson
+            .solve(&rhs, &mut x, POISSON_TOL * 0.1, POISSON_MAX_ITER)?;
+        Ok(x)
+    }
+
+    /// Discrete added-mass matrix of this grid, M_A = −ρ S_i g_i · L⁻¹ g_j over the DOFs the
+    /// symmetry planes allow (whole body). Costs one Poisson solve per DOF.
+    pub fn added_mass(&mut self) -> Result<[[f64; 6]; 6], FlowError> {
+        let mut m = [[0.0; 6]; 6];
+        for j in 0..6 {
+            if self.sym_factor[j] == 0.0 {
+                continue;
+            }
+            if self.unit_p[j].is_none() {
+                self.unit_p[j] = Some(self.unit_pressure(j)?);
+            }
+            if let Some(x) = &self.unit_p[j] {
+                let f = self.pressure_force(x);
+                for i in 0..6 {
+                    m[i][j] = -self.flow.rho * f[i];
+                }
+            }
+        }
+        Ok(m)
+    }
+
+    /// Write the checkpoint (all state needed to continue bit for bit).
+    pub fn save_checkpoint(&self, path: &std::path::Path) -> std::io::Result<()> {
+        crate::checkpoint::save(self, path)
+    }
+
+    /// Rebuild the case from `cfg` and continue from the checkpoint at `path`.
+    pub fn load_checkpoint(cfg: FlowConfig, path: &std::path::Path) -> Result<Self, FlowError> {
+        let mut sim = Self::new(cfg)?;
+        crate::checkpoint::load(&mut sim, path)?;
+        Ok(sim)
+    }
+
+    /// Write u, p and β as a VTK rectilinear grid.
+    pub fn write_vtk(&self, path: &std::path::Path) -> Result<(), FlowError> {
+        crate::vtk::write(&self.flow, path)
+    }
+
+    pub(crate) fn checkpoint_parts(&mut self) -> CheckpointParts<'_> {
+        let [u0, u1, u2] = &mut self.flow.u;
+        let [r0, r1, r2] = &mut self.flow.rhs_prev;
+        CheckpointParts {
+            state: &mut self.state,
+            time: &mut self.time,
+            steps: &mut self.steps,
+            dt_prev: &mut self.dt_prev,
+            force: &mut self.force,
+            fields: vec![
+                u0,
+                u1,
+                u2,
+                r0,
+                r1,
+                r2,
+                &mut self.flow.p,
+                &mut self.p_solve,
+                &mut self.p_full,
+            ],
+        }
+    }
+
+    pub(crate) fn checkpoint_view(
+        &self,
+    ) -> (BodyState, f64, u64, Option<f64>, [f64; 6], Vec<&[f64]>) {
+        (
+            self.state,
+            self.time,
+            self.steps,
+            self.dt_prev,
+            self.force,
+            vec![
+                &self.flow.u[0],
+                &self.flow.u[1],
+                &self.flow.u[2],
+                &self.flow.rhs_prev[0],
+                &self.flow.rhs_prev[1],
+                &self.flow.rhs_prev[2],
+                &self.flow.p,
+                &self.p_solve,
+                &self.p_full,
+            ],
+        )
+    }
+}
+
+pub(crate) struct CheckpointParts<'a> {
+    pub state: &'a mut BodyState,
+    pub time: &'a mut f64,
+    pub steps: &'a mut u64,
+    pub dt_prev: &'a mut Option<f64>,
+    pub force: &'a mut [f64; 6],
+    pub fields: Vec<&'a mut Vec<f64>>,
+}
+
+fn add6(a: &[f64; 6], b: &[f64; 6]) -> [f64; 6] {
+    [0, 1, 2, 3, 4, 5].map(|i| a[i] + b[i])
+}
+
+/// Largest |u_d − w_d|/Δx_d over the faces of padded plane kp.
+fn plane_max_rate(g: &Grid, u: &[Vec<f64>; 3], frame: &Frame, kp: usize) -> (f64, usize) {
+    let mut best = (0.0, 0);
+    for d in 0..3 {
+        let hi = [
+            PAD + g.n[0] + usize::from(d == 0),
+            PAD + g.n[1] + usize::from(d == 1),
+            PAD + g.n[2] + usize::from(d == 2),
+        ];
+        if kp >= hi[2] {
+            continue;
+        }
+        for jp in PAD..hi[1] {
+            for ip in PAD..hi[0] {
+                let idx = g.at(ip, jp, kp);
+                let x = face_centre(g, d, [ip, jp, kp]);
+                let pd = [ip, jp, kp][d];
+                let w = g.width[d][pd.min(PAD + g.n[d] - 1)];
+                let r = (u[d][idx] - frame.w(d, x)).abs() / w;
+                if r.is_nan() || r > best.0 {
+                    best = (r, idx * 3 + d);
+                    if r.is_nan() {
+                        return best;
+                    }
+                }
+            }
+        }
+    }
+    best
+}
+
+/// A padded face field in the Poisson face layout of direction d.
+fn to_poisson_faces(g: &Grid, src: &[f64], d: usize) -> Vec<f64> {
+    let mut m = g.n;
+    m[d] += 1;
+    let mut out = vec![0.0; m[0] * m[1] * m[2]];
+    for k in 0..m[2] {
+        for j in 0..m[1] {
+            for i in 0..m[0] {
+                out[i + m[0] * (j + m[1] * k)] = src[g.at(i + PAD, j + PAD, k + PAD)];
+            }
+        }
+    }
+    out
+}
