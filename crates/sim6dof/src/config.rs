@@ -87,6 +87,9 @@ pub struct TableSpec {
     pub l_ref_m: f64,
     /// C_ij, rows X Y Z K M N, columns p q r, scaled by L_ref/2V.
     pub rate_derivatives: [[f64; 3]; 6],
+    /// C_ijj of ω_j|ω_j| (L_ref/2V)², same layout (an extension of eq. 2.2.1; zero when absent).
+    #[serde(default)]
+    pub rate_quadratic_derivatives: [[f64; 3]; 6],
     pub outside: Outside,
 }
 
@@ -253,6 +256,9 @@ impl VehicleFile {
                 for (r, row) in t.rate_derivatives.iter().enumerate() {
                     finite3(&format!("force_model.Table.rate_derivatives[{r}]"), row)?;
                 }
+                for (r, row) in t.rate_quadratic_derivatives.iter().enumerate() {
+                    finite3(&format!("force_model.Table.rate_quadratic_derivatives[{r}]"), row)?;
+                }
             }
         }
         require_positive("fins.max_deflection_deg", self.fins.max_deflection_deg)?;
@@ -277,6 +283,7 @@ impl VehicleFile {
                     s_ref_m2: t.s_ref_m2,
                     l_ref_m: t.l_ref_m,
                     rate_derivatives: t.rate_derivatives,
+                    rate_quadratic_derivatives: t.rate_quadratic_derivatives,
                     outside: t.outside,
                 })
             }

@@ -1,7 +1,6 @@
 //! `sim6dof fly [SCENARIO] [--out DIR]` and `sim6dof tabulate VEHICLE --out table.csv`.
 
 use clap::{Parser, Subcommand};
-use sim6dof::models::ForceModel;
 use sim6dof::{SimError, Vehicle};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -148,10 +147,8 @@ fn tabulate(
         .map_err(|e| e.to_string())?;
     let bytes = table.to_csv().map_err(|e| e.to_string())?;
     casefile::write_atomic(out, &bytes).map_err(|e| format!("{}: {e}", out.display()))?;
-    let rd = match &v.model {
-        ForceModel::Table(t) => t.rate_derivatives,
-        m => m.rate_derivatives(v.rho_kg_m3, s_ref, l_ref),
-    };
+    let rd = v.model.rate_derivatives(v.rho_kg_m3, s_ref, l_ref);
+    let rq = v.model.rate_quadratic_derivatives(v.rho_kg_m3, s_ref, l_ref);
     println!(
         "wrote {} ({} grid points); for the vehicle file:",
         out.display(),
@@ -161,11 +158,15 @@ fn tabulate(
         "force_model: Table((\n    file: \"{}\",\n    s_ref_m2: {s_ref},\n    l_ref_m: {l_ref},",
         out.display()
     );
-    println!("    // C_ij, rows X Y Z K M N, columns p q r (scaled by L_ref/2V)\n    rate_derivatives: [");
+    println!("    // C_ij, rows X Y Z K M N, columns p q r (scaled by L_ref/2V)\n    rate_derivatives: (");
     for row in rd {
         println!("        ({:.6e}, {:.6e}, {:.6e}),", row[0], row[1], row[2]);
     }
-    println!("    ],\n    outside: Clamp,\n)),");
+    println!("    ),\n    // C_ijj of ω_j|ω_j| (L_ref/2V)² (extension of eq. 2.2.1)\n    rate_quadratic_derivatives: (");
+    for row in rq {
+        println!("        ({:.6e}, {:.6e}, {:.6e}),", row[0], row[1], row[2]);
+    }
+    println!("    ),\n    outside: Clamp,\n)),");
     Ok(())
 }
 

@@ -48,6 +48,14 @@ impl ForceModel {
             ForceModel::Table(t) => t.rate_derivatives,
         }
     }
+
+    /// Quadratic rate terms for a table made from this model (see [`table`]).
+    pub fn rate_quadratic_derivatives(&self, rho: f64, s_ref: f64, l_ref: f64) -> [[f64; 3]; 6] {
+        match self {
+            ForceModel::Prestero(c) => c.rate_quadratic_derivatives(rho, s_ref, l_ref),
+            ForceModel::Table(t) => t.rate_quadratic_derivatives,
+        }
+    }
 }
 
 /// Sample `model`'s static hydrodynamic force (rates zero) onto a table grid (axes in the

@@ -17,7 +17,7 @@ macro_rules! coefficients {
     ($($name:ident : $doc:literal),* $(,)?) => {
         /// Prestero's coefficient set, SNAME names in lower case (`z_uuds` = Z_uuδs,
         /// `m_qdot` = M_q̇). Units as in `remus100.md` (SI, radians).
-        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
         #[serde(deny_unknown_fields)]
         pub struct PresteroCoefficients {
             $(#[doc = $doc] pub $name: f64,)*
@@ -124,6 +124,21 @@ impl PresteroCoefficients {
         d[2][1] = kf * self.z_uq;
         d[4][1] = km * self.m_uq;
         d[5][2] = km * self.n_ur;
+        d
+    }
+
+    /// Quadratic rate terms as C_ijj (of ω_j|ω_j| (L/2V)²): Y_r|r| r|r| gives
+    /// C_Yrr = 8 Y_r|r|/(ρ S L²), M_q|q| gives C_mqq = 8 M_q|q|/(ρ S L³), likewise Z_q|q|,
+    /// K_p|p|, N_r|r|. (X_qq q², X_rr r² are even in the rate and have no such form.)
+    pub fn rate_quadratic_derivatives(&self, rho: f64, s_ref: f64, l_ref: f64) -> [[f64; 3]; 6] {
+        let kf = 8.0 / (rho * s_ref * l_ref * l_ref);
+        let km = kf / l_ref;
+        let mut d = [[0.0; 3]; 6];
+        d[1][2] = kf * self.y_rr;
+        d[2][1] = kf * self.z_qq;
+        d[3][0] = km * self.k_pp;
+        d[4][1] = km * self.m_qq;
+        d[5][2] = km * self.n_rr;
         d
     }
 }

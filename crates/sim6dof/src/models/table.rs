@@ -3,10 +3,15 @@
 //! derivatives scaled by L_ref/2V.
 //!
 //! ```text
-//!   C_i = C_i,table(V, α, β, δe, δr) + Σ_j C_ij ω_j L_ref/(2V),   ω = (p, q, r)
+//!   C_i = C_i,table(V, α, β, δe, δr) + Σ_j C_ij ω_j L_ref/(2V) + Σ_j C_ijj ω_j|ω_j| (L_ref/(2V))²
 //!   X, Y, Z = Q S_ref C_X,Y,Z      K, M, N = Q S_ref L_ref C_l,m,n      Q = ½ρV²
 //!   V = |v|,  α = atan2(w, u),  β = asin(v/V)
 //! ```
+//!
+//! The first rate sum is the thesis's (linear dynamic derivatives C_mq, C_nr, C_lp …).
+//! The second is an extension for models whose rate damping is quadratic (Prestero's
+//! M_q|q| q|q|, N_r|r| r|r|, K_p|p| p|p| dominate his pitch, yaw and roll damping); it is
+//! zero unless the vehicle file gives `rate_quadratic_derivatives`.
 //!
 //! CSV layout: header `speed_m_s,alpha_deg,beta_deg,elevator_deg,rudder_deg,cx,cy,cz,cl,cm,cn`,
 //! one row per grid point, any order; the grid is the product of the distinct values of
@@ -199,7 +204,8 @@ impl Table {
                 continue;
             }
             let xc = xd.clamp(ax[0], ax[n - 1]);
-            outside |= xc != xd;
+            // a value a hair outside (degree ↔ radian round-off at a grid edge) is not "outside"
+            outside |= (xc - xd).abs() > 1e-9 * (ax[n - 1] - ax[0]);
             let i = (ax.partition_point(|a| *a <= xc).max(1) - 1).min(n - 2);
             frac[d] = (xc - ax[i]) / (ax[i + 1] - ax[i]);
             active[d] = true;
@@ -244,6 +250,8 @@ pub struct TableModel {
     pub l_ref_m: f64,
     /// Dynamic derivatives C_ij, rows X Y Z K M N (i.e. C_X … C_n), columns p q r.
     pub rate_derivatives: [[f64; 3]; 6],
+    /// Quadratic rate terms C_ijj (of ω_j|ω_j| (L/2V)²), same layout; zero by default.
+    pub rate_quadratic_derivatives: [[f64; 3]; 6],
     pub outside: Outside,
 }
 
@@ -284,8 +292,12 @@ impl TableModel {
         ]);
         // thesis eq. 2.2.1: rate terms scaled by L_ref / 2V
         let k = self.l_ref_m / (2.0 * speed);
-        for (ci, row) in c.iter_mut().zip(&self.rate_derivatives) {
-            *ci += (row[0] * nu[3] + row[1] * nu[4] + row[2] * nu[5]) * k;
+        let (p, q, r) = (nu[3], nu[4], nu[5]);
+        for (i, ci) in c.iter_mut().enumerate() {
+            let lin = &self.rate_derivatives[i];
+            let quad = &self.rate_quadratic_derivatives[i];
+            *ci += (lin[0] * p + lin[1] * q + lin[2] * r) * k
+                + (quad[0] * p * p.abs() + quad[1] * q * q.abs() + quad[2] * r * r.abs()) * (k * k);
         }
         let qs = 0.5 * rho * speed * speed * self.s_ref_m2;
         let qsl = qs * self.l_ref_m;
