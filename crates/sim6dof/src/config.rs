@@ -257,7 +257,10 @@ impl VehicleFile {
                     finite3(&format!("force_model.Table.rate_derivatives[{r}]"), row)?;
                 }
                 for (r, row) in t.rate_quadratic_derivatives.iter().enumerate() {
-                    finite3(&format!("force_model.Table.rate_quadratic_derivatives[{r}]"), row)?;
+                    finite3(
+                        &format!("force_model.Table.rate_quadratic_derivatives[{r}]"),
+                        row,
+                    )?;
                 }
             }
         }

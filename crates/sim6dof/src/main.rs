@@ -148,7 +148,9 @@ fn tabulate(
     let bytes = table.to_csv().map_err(|e| e.to_string())?;
     casefile::write_atomic(out, &bytes).map_err(|e| format!("{}: {e}", out.display()))?;
     let rd = v.model.rate_derivatives(v.rho_kg_m3, s_ref, l_ref);
-    let rq = v.model.rate_quadratic_derivatives(v.rho_kg_m3, s_ref, l_ref);
+    let rq = v
+        .model
+        .rate_quadratic_derivatives(v.rho_kg_m3, s_ref, l_ref);
     println!(
         "wrote {} ({} grid points); for the vehicle file:",
         out.display(),

@@ -21,7 +21,10 @@ fn steady_surge_reaches_terminal_speed() {
     assert!((u_term - 1.5436).abs() < 5e-5);
     let last = f.samples.last().unwrap();
     let err = (last.nu[0] - u_term).abs() / u_term;
-    println!("steady surge: u(60 s) = {:.6} m/s, terminal {u_term:.6}, relative difference {err:.3e}", last.nu[0]);
+    println!(
+        "steady surge: u(60 s) = {:.6} m/s, terminal {u_term:.6}, relative difference {err:.3e}",
+        last.nu[0]
+    );
     // 0.1 % is the requirement; tanh(60/τ) = 1 − 1.4e-4 at τ = 12.6 s, so it is met with margin
     assert!(err < 1e-3, "{err}");
     // whole history against the tanh solution: RK4 at dt = 0.01 s ≪ τ is exact to ~1e-9
@@ -35,12 +38,17 @@ fn steady_surge_reaches_terminal_speed() {
     println!("max |u − U tanh(t/τ)| = {worst:.3e} m/s");
     assert!(worst < 1e-7, "{worst}");
     // nothing else moves
-    assert!(f.samples.iter().all(|s| s.nu.rows(1, 5).norm() < 1e-12 && s.pos_ned_m.z.abs() < 1e-12));
+    assert!(f
+        .samples
+        .iter()
+        .all(|s| s.nu.rows(1, 5).norm() < 1e-12 && s.pos_ned_m.z.abs() < 1e-12));
 }
 
 /// A symmetric positive-definite 6×6 added-mass matrix with every entry non-zero.
 fn full_added_mass() -> Matrix6<f64> {
-    let b = Matrix6::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 * 0.3 - 0.5 + if i == j { 1.0 } else { 0.0 });
+    let b = Matrix6::from_fn(|i, j| {
+        ((i * 7 + j * 3) % 5) as f64 * 0.3 - 0.5 + if i == j { 1.0 } else { 0.0 }
+    });
     let mut m = b * b.transpose() * 2.0;
     for i in 0..6 {
         m[(i, i)] += if i < 3 { 20.0 } else { 2.0 };
@@ -56,7 +64,12 @@ fn full_added_mass() -> Matrix6<f64> {
 #[test]
 fn kirchhoff_energy_and_impulse_are_conserved() {
     let inertia = Matrix3::new(0.3, 0.02, -0.01, 0.02, 2.5, 0.03, -0.01, 0.03, 2.8);
-    let v = ideal_vehicle(30.0, Vector3::new(0.03, -0.01, 0.02), inertia, full_added_mass());
+    let v = ideal_vehicle(
+        30.0,
+        Vector3::new(0.03, -0.01, 0.02),
+        inertia,
+        full_added_mass(),
+    );
     let mut sc = quiet_scenario(100.0);
     sc.initial.velocity_m_s = [1.2, 0.15, -0.1];
     sc.initial.rates_deg_s = [20.0, -8.0, 12.0];
@@ -84,7 +97,11 @@ fn kirchhoff_energy_and_impulse_are_conserved() {
     );
     assert!(de < 1e-9 && dmag < 1e-9 && di < 1e-9, "{de} {dmag} {di}");
     // and the motion is not trivial: the body tumbles
-    let max_roll = f.samples.iter().map(|s| s.euler_rad.x.abs()).fold(0.0, f64::max);
+    let max_roll = f
+        .samples
+        .iter()
+        .map(|s| s.euler_rad.x.abs())
+        .fold(0.0, f64::max);
     assert!(max_roll > 1.0);
 }
 
@@ -105,7 +122,12 @@ fn munk_instability_growth_rate() {
     m_a[(3, 3)] = 0.07;
     m_a[(4, 4)] = a55;
     m_a[(5, 5)] = a55;
-    let v = ideal_vehicle(mass, Vector3::zeros(), Matrix3::from_diagonal(&Vector3::new(0.177, iyy, iyy)), m_a);
+    let v = ideal_vehicle(
+        mass,
+        Vector3::zeros(),
+        Matrix3::from_diagonal(&Vector3::new(0.177, iyy, iyy)),
+        m_a,
+    );
     let (m11, m33, m55) = (mass + a11, mass + a33, iyy + a55);
     let u = 1.54;
     let sigma = (u * u * m11 * (m33 - m11) / (m33 * m55)).sqrt();
@@ -117,11 +139,19 @@ fn munk_instability_growth_rate() {
     sc.integrator = dormand_prince(1e-11, 1e-16, 0.01);
     sc.output.dt_s = 0.01;
     let f = fly(&v, &sc);
-    let at = |t: f64| f.samples.iter().find(|s| (s.t - t).abs() < 1e-9).unwrap().nu[2];
+    let at = |t: f64| {
+        f.samples
+            .iter()
+            .find(|s| (s.t - t).abs() < 1e-9)
+            .unwrap()
+            .nu[2]
+    };
     let (t1, t2) = (1.0, 4.0);
     let measured = (at(t2) / at(t1)).ln() / (t2 - t1);
     let err = (measured - sigma).abs() / sigma;
-    println!("Munk: σ analytic {sigma:.6} 1/s, measured {measured:.6} 1/s, relative error {err:.3e}");
+    println!(
+        "Munk: σ analytic {sigma:.6} 1/s, measured {measured:.6} 1/s, relative error {err:.3e}"
+    );
     assert!(at(t2).abs() < 1e-2 * u);
     assert!(err < 0.01, "{err}");
 }
@@ -168,7 +198,10 @@ fn prestero_cross_terms_equal_matrix_coriolis() {
     };
     // Prestero's table: X_wq −35.5, X_vr +35.5, Y_wp +35.5, Z_vp −35.5, M_rp 4.86 (with his
     // unadjusted K_ṗ = −0.0141), N_pq −4.86: the expansion above reproduces them
-    assert_eq!((c.x_wq, c.x_vr, c.y_wp, c.z_vp, c.y_pq, c.z_rp), (-35.5, 35.5, 35.5, -35.5, 1.93, 1.93));
+    assert_eq!(
+        (c.x_wq, c.x_vr, c.y_wp, c.z_vp, c.y_pq, c.z_rp),
+        (-35.5, 35.5, 35.5, -35.5, 1.93, 1.93)
+    );
     // Prestero's expansion has no K term; the matrix form's K component,
     // (N_v̇ + Z_q̇) qv − (M_ẇ + Y_ṙ) rw + (Z_ẇ − Y_v̇) vw + (N_ṙ − M_q̇) qr, vanishes for
     // his symmetric M_A (Y_v̇ = Z_ẇ, M_q̇ = N_ṙ, N_v̇ = −Z_q̇ …), so the two agree in all six.
@@ -176,5 +209,9 @@ fn prestero_cross_terms_equal_matrix_coriolis() {
     let explicit = c.forces(&nu, 0.0, 0.0);
     let matrix = -coriolis(&d.added_mass(), &nu);
     println!("explicit {explicit:?}\nmatrix   {matrix:?}");
-    assert!((explicit - matrix).norm() < 1e-12 * matrix.norm(), "{}", (explicit - matrix).norm());
+    assert!(
+        (explicit - matrix).norm() < 1e-12 * matrix.norm(),
+        "{}",
+        (explicit - matrix).norm()
+    );
 }

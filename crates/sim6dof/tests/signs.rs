@@ -27,7 +27,10 @@ fn trimmed() -> (Scenario, Vehicle) {
 }
 
 fn at(f: &Flight, t: f64) -> &sim6dof::Sample {
-    f.samples.iter().find(|s| (s.t - t).abs() < 1e-9).expect("sample at t")
+    f.samples
+        .iter()
+        .find(|s| (s.t - t).abs() < 1e-9)
+        .expect("sample at t")
 }
 
 #[test]
@@ -35,7 +38,9 @@ fn trimmed_vehicle_flies_straight_and_level() {
     let (sc, v) = trimmed();
     let f = fly(&v, &sc);
     let s = f.samples.last().unwrap();
-    assert!(s.euler_rad.norm() < 1e-12 && s.pos_ned_m.z.abs() < 1e-12 && s.pos_ned_m.y.abs() < 1e-12);
+    assert!(
+        s.euler_rad.norm() < 1e-12 && s.pos_ned_m.z.abs() < 1e-12 && s.pos_ned_m.y.abs() < 1e-12
+    );
 }
 
 #[test]
@@ -44,7 +49,11 @@ fn cg_forward_of_cb_pitches_nose_down() {
     v.r_g_m.x = 0.02;
     let f = fly(&v, &sc);
     let s = at(&f, 2.0);
-    assert!(s.euler_rad.y < -1f64.to_radians(), "θ = {}", s.euler_rad.y.to_degrees());
+    assert!(
+        s.euler_rad.y < -1f64.to_radians(),
+        "θ = {}",
+        s.euler_rad.y.to_degrees()
+    );
     assert!(s.pos_ned_m.z > 0.0, "nose down, so it dives");
 }
 
@@ -54,7 +63,11 @@ fn cg_to_starboard_rolls_to_starboard() {
     v.r_g_m.y = 0.02;
     let f = fly(&v, &sc);
     let s = at(&f, 1.0);
-    assert!(s.euler_rad.x > 1f64.to_radians(), "φ = {}", s.euler_rad.x.to_degrees());
+    assert!(
+        s.euler_rad.x > 1f64.to_radians(),
+        "φ = {}",
+        s.euler_rad.x.to_degrees()
+    );
 }
 
 /// CG below CB: released at rest with roll and pitch, the angles head back towards zero
@@ -73,7 +86,10 @@ fn cg_below_cb_restores_roll_and_pitch() {
         let s = at(&f, 0.2);
         let (phi, theta) = (s.euler_rad.x.to_degrees(), s.euler_rad.y.to_degrees());
         if restoring {
-            assert!(phi < 10.0 && theta < 10.0 && s.nu[3] < 0.0 && s.nu[4] < 0.0, "φ {phi} θ {theta}");
+            assert!(
+                phi < 10.0 && theta < 10.0 && s.nu[3] < 0.0 && s.nu[4] < 0.0,
+                "φ {phi} θ {theta}"
+            );
         } else {
             assert!(phi > 10.0 && theta > 10.0, "φ {phi} θ {theta}");
         }
@@ -88,7 +104,11 @@ fn positive_elevator_pitches_nose_down() {
     sc.end_s = 2.0;
     let f = fly(&v, &sc);
     let s = f.samples.last().unwrap();
-    assert!(s.euler_rad.y < -2f64.to_radians() && s.nu[4] < 0.0, "θ = {}", s.euler_rad.y.to_degrees());
+    assert!(
+        s.euler_rad.y < -2f64.to_radians() && s.nu[4] < 0.0,
+        "θ = {}",
+        s.euler_rad.y.to_degrees()
+    );
     assert!(s.pos_ned_m.z > 0.0);
     sc.initial_controls.elevator_deg = -4.0;
     let f = fly(&v, &sc);
@@ -152,8 +172,18 @@ fn propeller_torque_rolls() {
     let f = fly(&v, &sc);
     assert!(f.samples.iter().skip(1).all(|s| s.euler_rad.x < 0.0));
     let balance = (-0.543 / (0.0196 * v.weight_n)).asin();
-    let late: Vec<f64> = f.samples.iter().filter(|s| s.t >= 10.0).map(|s| s.euler_rad.x).collect();
+    let late: Vec<f64> = f
+        .samples
+        .iter()
+        .filter(|s| s.t >= 10.0)
+        .map(|s| s.euler_rad.x)
+        .collect();
     let mean = late.iter().sum::<f64>() / late.len() as f64;
     // the roll oscillates (weak K_p|p| damping) about the balance; its mean sits within 10 %
-    assert!((mean - balance).abs() < 0.1 * balance.abs(), "mean φ {} vs {}", mean.to_degrees(), balance.to_degrees());
+    assert!(
+        (mean - balance).abs() < 0.1 * balance.abs(),
+        "mean φ {} vs {}",
+        mean.to_degrees(),
+        balance.to_degrees()
+    );
 }

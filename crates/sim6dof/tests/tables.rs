@@ -6,17 +6,28 @@ use sim6dof::models::{tabulate, ForceModel, Outside, Table, TableModel};
 use sim6dof::CoriolisA;
 
 fn grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64).collect()
+    (0..n)
+        .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+        .collect()
 }
 
 /// Each coefficient is a multilinear function (affine in each axis separately, with
 /// cross products); multilinear interpolation reproduces it to round-off anywhere inside.
 #[test]
 fn multilinear_interpolation_is_exact_for_multilinear_functions() {
-    let axes = [grid(0.5, 2.0, 3), grid(-11.0, 11.0, 23), vec![-5.0, 0.0, 5.0], vec![-4.0, 0.0, 4.0], vec![-2.0, 3.0]];
+    let axes = [
+        grid(0.5, 2.0, 3),
+        grid(-11.0, 11.0, 23),
+        vec![-5.0, 0.0, 5.0],
+        vec![-4.0, 0.0, 4.0],
+        vec![-2.0, 3.0],
+    ];
     let f = |x: &[f64; 5], k: usize| {
         let c = k as f64 + 1.0;
-        c + 0.3 * x[0] - 0.02 * c * x[1] + 0.05 * x[2] - 0.1 * x[3] + 0.07 * x[4] + 0.01 * x[0] * x[1] - 0.003 * c * x[1] * x[3]
+        c + 0.3 * x[0] - 0.02 * c * x[1] + 0.05 * x[2] - 0.1 * x[3]
+            + 0.07 * x[4]
+            + 0.01 * x[0] * x[1]
+            - 0.003 * c * x[1] * x[3]
             + 0.002 * x[2] * x[4]
             + 1e-4 * x[0] * x[1] * x[2] * x[3] * x[4]
     };
@@ -37,7 +48,13 @@ fn multilinear_interpolation_is_exact_for_multilinear_functions() {
     let mut worst: f64 = 0.0;
     for i in 0..500 {
         let r = |j: usize| ((i * 7919 + j * 104729) % 1000) as f64 / 999.0;
-        let x = [0.5 + 1.5 * r(0), -11.0 + 22.0 * r(1), -5.0 + 10.0 * r(2), -4.0 + 8.0 * r(3), -2.0 + 5.0 * r(4)];
+        let x = [
+            0.5 + 1.5 * r(0),
+            -11.0 + 22.0 * r(1),
+            -5.0 + 10.0 * r(2),
+            -4.0 + 8.0 * r(3),
+            -2.0 + 5.0 * r(4),
+        ];
         let (c, outside) = t.interpolate(&x);
         assert!(!outside);
         for (k, ck) in c.iter().enumerate() {
@@ -55,7 +72,13 @@ fn multilinear_interpolation_is_exact_for_multilinear_functions() {
 #[test]
 fn table_csv_round_trip() {
     let (_, v) = load("case1");
-    let axes = [vec![1.0, 1.5], grid(-2.0, 2.0, 5), vec![0.0], vec![-4.0, 4.0], vec![0.0]];
+    let axes = [
+        vec![1.0, 1.5],
+        grid(-2.0, 2.0, 5),
+        vec![0.0],
+        vec![-4.0, 4.0],
+        vec![0.0],
+    ];
     let t = tabulate(&v.model, v.rho_kg_m3, 0.028652, 1.33, axes).unwrap();
     let bytes = t.to_csv().unwrap();
     let text = String::from_utf8(bytes).unwrap();
@@ -81,7 +104,13 @@ fn table_csv_round_trip() {
 fn table_vs_prestero(beta: Vec<f64>) -> (f64, f64, f64, u64) {
     let (sc, v) = load("case1");
     let (s_ref, l_ref) = (std::f64::consts::PI * 0.191f64.powi(2) / 4.0, 1.33);
-    let axes = [vec![1.0, 1.5, 2.0], grid(-11.0, 11.0, 23), beta, vec![-4.0, 0.0, 4.0], vec![0.0]];
+    let axes = [
+        vec![1.0, 1.5, 2.0],
+        grid(-11.0, 11.0, 23),
+        beta,
+        vec![-4.0, 0.0, 4.0],
+        vec![0.0],
+    ];
     let table = tabulate(&v.model, v.rho_kg_m3, s_ref, l_ref, axes).unwrap();
     let mut tv = v.clone();
     tv.model = ForceModel::Table(TableModel {
@@ -89,7 +118,9 @@ fn table_vs_prestero(beta: Vec<f64>) -> (f64, f64, f64, u64) {
         s_ref_m2: s_ref,
         l_ref_m: l_ref,
         rate_derivatives: v.model.rate_derivatives(v.rho_kg_m3, s_ref, l_ref),
-        rate_quadratic_derivatives: v.model.rate_quadratic_derivatives(v.rho_kg_m3, s_ref, l_ref),
+        rate_quadratic_derivatives: v
+            .model
+            .rate_quadratic_derivatives(v.rho_kg_m3, s_ref, l_ref),
         outside: Outside::Clamp,
     });
     tv.coriolis = CoriolisA::ModelTerms;
@@ -115,7 +146,9 @@ fn table_vs_prestero(beta: Vec<f64>) -> (f64, f64, f64, u64) {
 fn table_from_prestero_reproduces_case1() {
     let thesis = table_vs_prestero(vec![-5.0, 0.0, 5.0]);
     let fine = table_vs_prestero(grid(-5.0, 5.0, 11));
-    for (name, (dz, dth, dpsi, clamped)) in [("thesis grid (β −5, 0, 5°)", thesis), ("β every 1°", fine)] {
+    for (name, (dz, dth, dpsi, clamped)) in
+        [("thesis grid (β −5, 0, 5°)", thesis), ("β every 1°", fine)]
+    {
         println!("table vs Prestero, case 1, {name}: max |Δz| = {dz:.4} m, max |Δθ| = {dth:.3}°, max |Δψ| = {dpsi:.3}°, clamped steps {clamped}");
     }
     assert_eq!(fine.3 + thesis.3, 0);

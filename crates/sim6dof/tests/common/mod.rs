@@ -14,7 +14,8 @@ pub fn configs() -> PathBuf {
 
 /// configs/remus100-<name>.ron with its vehicle.
 pub fn load(name: &str) -> (Scenario, Vehicle) {
-    sim6dof::load_scenario(&configs().join(format!("remus100-{name}.ron"))).expect("shipped config loads")
+    sim6dof::load_scenario(&configs().join(format!("remus100-{name}.ron")))
+        .expect("shipped config loads")
 }
 
 pub fn fly(v: &Vehicle, sc: &Scenario) -> Flight {
@@ -24,7 +25,12 @@ pub fn fly(v: &Vehicle, sc: &Scenario) -> Flight {
 }
 
 /// A vehicle in ideal fluid: no damping, no lift, W = B at the same point, no thrust.
-pub fn ideal_vehicle(mass_kg: f64, r_g: Vector3<f64>, inertia: Matrix3<f64>, m_a: Matrix6<f64>) -> Vehicle {
+pub fn ideal_vehicle(
+    mass_kg: f64,
+    r_g: Vector3<f64>,
+    inertia: Matrix3<f64>,
+    m_a: Matrix6<f64>,
+) -> Vehicle {
     let w = mass_kg * 9.81;
     Vehicle {
         name: "ideal-fluid body".into(),
