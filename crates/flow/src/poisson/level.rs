@@ -253,13 +253,12 @@ impl Level {
         let ojp = nx * (j + 1 < ny) as usize;
         let okm = plane * (k > 0) as usize;
         let okp = plane * (k + 1 < nz) as usize;
-        let s = cx[fx] * *x.add(c - oim)
+        cx[fx] * *x.add(c - oim)
             + cx[fx + 1] * *x.add(c + oip)
             + cy[fy] * *x.add(c - ojm)
             + cy[fy + nx] * *x.add(c + ojp)
             + cz[c] * *x.add(c - okm)
-            + cz[c + plane] * *x.add(c + okp);
-        s
+            + cz[c + plane] * *x.add(c + okp)
     }
 
     /// One z-plane of out = b − M x (b = None: out = M x).
