@@ -1,1 +1,369 @@
-fn main() {}
+//! `validation --tier ci|full`: runs the added-mass cases (issue 4 item 7) and checks them
+//! against the potential-flow references of `shared/reference/added-mass.md`.
+//!
+//! Each case is a config of `configs/` with the tier's resolution, time step and duration
+//! put over it. The table (case, T_vacuum, T_water, m_a, reference, error, the thesis's
+//! error, cells, Δt, wall time) is printed and written as markdown; the exit status is
+//! non-zero when any case is outside its tolerance or fails to run.
+
+use addmass::case::{Case, Resolution};
+use addmass::{run_case, studies, CaseRun, Solver};
+use clap::{Parser, ValueEnum};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Tier {
+    /// CI: all cases ≤ 15 min on 2 cores, each within 3 %.
+    Ci,
+    /// Full: each within 1 % (sphere 0.3 %), finer grids, grid extrapolation where asked.
+    Full,
+}
+
+#[derive(Parser)]
+#[command(
+    name = "validation",
+    about = "Added-mass validation against potential flow"
+)]
+struct Cli {
+    #[arg(long, value_enum, default_value_t = Tier::Ci)]
+    tier: Tier,
+    /// Run only the cases whose name contains this.
+    #[arg(long)]
+    only: Option<String>,
+    /// Where the markdown table goes (default out/validation/<tier>.md).
+    #[arg(long)]
+    markdown: Option<PathBuf>,
+    /// Output folder of the runs.
+    #[arg(long, default_value = "out/validation")]
+    out: PathBuf,
+}
+
+/// Settings of one case in one tier.
+#[derive(Clone, Copy, Debug)]
+struct TierSettings {
+    /// Cells across the body's largest dimension.
+    cells_per_length: f64,
+    steps_per_period: f64,
+    periods: f64,
+    /// Relative tolerance on m_a against the reference.
+    tolerance: f64,
+    /// Run three grids (×1, ×r, ×r²) and judge the Richardson-extrapolated value.
+    extrapolate: Option<f64>,
+}
+
+struct CaseDef {
+    name: &'static str,
+    config: &'static str,
+    /// The thesis's error against the same reference (thesis-cases.md / issue 4).
+    thesis_error: &'static str,
+    ci: TierSettings,
+    full: TierSettings,
+}
+
+/// The cases. Resolutions of the CI tier were chosen from measured run times (docs/validation.md).
+fn cases() -> Vec<CaseDef> {
+    vec![
+        CaseDef {
+            name: "cube (small amplitude)",
+            config: "cube-small.ron",
+            thesis_error: "+3.4 % (vs 0.638); +1.49 % vs handbook 0.67",
+            ci: TierSettings {
+                cells_per_length: 12.0,
+                steps_per_period: 52.0,
+                periods: 2.5,
+                tolerance: 0.03,
+                extrapolate: None,
+            },
+            full: TierSettings {
+                cells_per_length: 24.0,
+                steps_per_period: 52.0,
+                periods: 3.0,
+                tolerance: 0.01,
+                extrapolate: None,
+            },
+        },
+        CaseDef {
+            name: "sphere (small amplitude)",
+            config: "sphere-small.ron",
+            thesis_error: "−1.9 %",
+            ci: TierSettings {
+                cells_per_length: 16.0,
+                steps_per_period: 52.0,
+                periods: 2.5,
+                tolerance: 0.03,
+                extrapolate: None,
+            },
+            full: TierSettings {
+                cells_per_length: 24.0,
+                steps_per_period: 52.0,
+                periods: 3.0,
+                tolerance: 0.003,
+                extrapolate: None,
+            },
+        },
+        CaseDef {
+            name: "ellipsoid axial",
+            config: "ellipsoid-auto.ron",
+            thesis_error: "−0.9 % (vs Lamb 0.918); −2.2 % vs 0.93",
+            ci: TierSettings {
+                cells_per_length: 56.0,
+                steps_per_period: 52.0,
+                periods: 2.5,
+                tolerance: 0.03,
+                extrapolate: None,
+            },
+            full: TierSettings {
+                cells_per_length: 112.0,
+                steps_per_period: 52.0,
+                periods: 3.0,
+                tolerance: 0.01,
+                extrapolate: None,
+            },
+        },
+        CaseDef {
+            name: "ellipsoid lateral",
+            config: "ellipsoid-lateral-small.ron",
+            thesis_error: "— (not computed)",
+            ci: TierSettings {
+                cells_per_length: 56.0,
+                steps_per_period: 52.0,
+                periods: 2.5,
+                tolerance: 0.03,
+                extrapolate: None,
+            },
+            full: TierSettings {
+                cells_per_length: 112.0,
+                steps_per_period: 52.0,
+                periods: 3.0,
+                tolerance: 0.01,
+                extrapolate: None,
+            },
+        },
+        CaseDef {
+            name: "ellipsoid pitch",
+            config: "ellipsoid-pitch-auto.ron",
+            thesis_error: "— (not computed)",
+            ci: TierSettings {
+                cells_per_length: 56.0,
+                steps_per_period: 52.0,
+                periods: 2.5,
+                tolerance: 0.03,
+                extrapolate: None,
+            },
+            full: TierSettings {
+                cells_per_length: 112.0,
+                steps_per_period: 52.0,
+                periods: 3.0,
+                tolerance: 0.01,
+                extrapolate: None,
+            },
+        },
+    ]
+}
+
+struct Row {
+    name: String,
+    t_vacuum: f64,
+    t_water: f64,
+    added_mass: f64,
+    added_mass_uncorrected: f64,
+    reference: f64,
+    error: f64,
+    tolerance: f64,
+    thesis_error: String,
+    cells: usize,
+    dt: f64,
+    wall_s: f64,
+    unit: &'static str,
+    note: String,
+}
+
+fn configs_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs")
+}
+
+fn run_one(def: &CaseDef, tier: Tier, out: &Path) -> anyhow::Result<Row> {
+    let path = configs_dir().join(def.config);
+    let (mut case, _) = Case::load(&path).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let s = match tier {
+        Tier::Ci => def.ci,
+        Tier::Full => def.full,
+    };
+    case.grid.resolution = Resolution::CellsPerLength(s.cells_per_length);
+    case.time_step.steps_per_period = s.steps_per_period;
+    case.periods = s.periods;
+    let slug: String = def
+        .name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+        .collect();
+    case.name = Some(slug.clone());
+    let setup = case
+        .resolve()
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let reference = addmass::reference::reference(&case.body, case.mode, case.fluid.rho)
+        .ok_or_else(|| anyhow::anyhow!("{}: no reference for this shape and mode", def.name))?;
+    let start = Instant::now();
+    let (m_a, m_a_unc, t_water, cells, note) = if let Some(ratio) = s.extrapolate {
+        let (rows, r) = studies::grid_study(&case, ratio, &out.join(&slug), Solver::Cfd)?;
+        let fine = &rows[2];
+        (
+            r.extrapolated,
+            fine.added_mass,
+            fine.t_water,
+            fine.cells,
+            format!(
+                "Richardson over h = {:.4}/{:.4}/{:.4} m, order {}, GCI {:.2} %",
+                rows[0].h,
+                rows[1].h,
+                rows[2].h,
+                r.observed_order.map_or("—".into(), |p| format!("{p:.2}")),
+                100.0 * r.gci_fine
+            ),
+        )
+    } else {
+        let o = run_case(
+            &case,
+            &setup,
+            &CaseRun {
+                out_dir: out.join(&slug),
+                solver: Solver::Cfd,
+                resume: false,
+                progress: true,
+                print_summary: false,
+            },
+        )?;
+        (
+            o.analysis.added_mass,
+            o.analysis.added_mass_uncorrected,
+            o.analysis.t_water,
+            o.cells,
+            format!(
+                "m = {:.4}, sensitivity {:.1}",
+                setup.mass, o.analysis.sensitivity
+            ),
+        )
+    };
+    let wall_s = start.elapsed().as_secs_f64();
+    Ok(Row {
+        name: def.name.to_string(),
+        t_vacuum: setup.t_vacuum,
+        t_water,
+        added_mass: m_a,
+        added_mass_uncorrected: m_a_unc,
+        reference: reference.value,
+        error: (m_a - reference.value) / reference.value,
+        tolerance: s.tolerance,
+        thesis_error: def.thesis_error.to_string(),
+        cells,
+        dt: setup.dt,
+        wall_s,
+        unit: amfile::units(case.mode, case.mode),
+        note,
+    })
+}
+
+fn table(rows: &[Row], failed: &[(String, String)], tier: Tier, total_s: f64) -> String {
+    let mut s = format!(
+        "Tier `{}`: {} cases, total wall time {:.0} s.\n\n| case | T_vacuum [s] | T_water [s] | m_a (phase-corrected) | m_a (uncorrected) | reference | error | tolerance | thesis error | cells | Δt [s] | wall [s] | notes |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        match tier {
+            Tier::Ci => "ci",
+            Tier::Full => "full",
+        },
+        rows.len() + failed.len(),
+        total_s
+    );
+    for r in rows {
+        let pass = r.error.abs() <= r.tolerance;
+        s.push_str(&format!(
+            "| {} | {:.5} | {:.5} | {:.4} {u} | {:.4} {u} | {:.4} {u} | {:+.2} % {} | {:.1} % | {} | {} | {:.3e} | {:.0} | {} |\n",
+            r.name,
+            r.t_vacuum,
+            r.t_water,
+            r.added_mass,
+            r.added_mass_uncorrected,
+            r.reference,
+            100.0 * r.error,
+            if pass { "✓" } else { "✗" },
+            100.0 * r.tolerance,
+            r.thesis_error,
+            r.cells,
+            r.dt,
+            r.wall_s,
+            r.note,
+            u = r.unit
+        ));
+    }
+    for (name, e) in failed {
+        s.push_str(&format!(
+            "| {name} | — | — | — | — | — | failed: {e} | | | | | | |\n"
+        ));
+    }
+    s
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let start = Instant::now();
+    let mut rows = Vec::new();
+    let mut failed = Vec::new();
+    for def in cases() {
+        if let Some(only) = &cli.only {
+            if !def.name.contains(only.as_str()) {
+                continue;
+            }
+        }
+        eprintln!("== {} ({})", def.name, def.config);
+        match run_one(&def, cli.tier, &cli.out) {
+            Ok(r) => {
+                eprintln!(
+                    "   m_a = {:.5} {} vs {:.5}: {:+.3} % in {:.0} s",
+                    r.added_mass,
+                    r.unit,
+                    r.reference,
+                    100.0 * r.error,
+                    r.wall_s
+                );
+                rows.push(r);
+            }
+            Err(e) => {
+                eprintln!("   failed: {e:#}");
+                failed.push((def.name.to_string(), format!("{e:#}")));
+            }
+        }
+    }
+    let md = table(&rows, &failed, cli.tier, start.elapsed().as_secs_f64());
+    print!("{md}");
+    let path = cli.markdown.unwrap_or_else(|| {
+        cli.out.join(match cli.tier {
+            Tier::Ci => "ci.md",
+            Tier::Full => "full.md",
+        })
+    });
+    if let Err(e) = casefile::write_atomic(&path, md.as_bytes()) {
+        eprintln!("cannot write {}: {e}", path.display());
+        return ExitCode::FAILURE;
+    }
+    let bad: Vec<&Row> = rows
+        .iter()
+        .filter(|r| r.error.abs() > r.tolerance)
+        .collect();
+    if !failed.is_empty() || !bad.is_empty() {
+        for r in bad {
+            eprintln!(
+                "OUT OF TOLERANCE: {}: {:+.3} % (tolerance {:.1} %)",
+                r.name,
+                100.0 * r.error,
+                100.0 * r.tolerance
+            );
+        }
+        for (n, _) in &failed {
+            eprintln!("FAILED: {n}");
+        }
+        return ExitCode::FAILURE;
+    }
+    eprintln!("all cases within tolerance");
+    ExitCode::SUCCESS
+}

@@ -117,6 +117,10 @@ impl OscillatingBody for CfdBody {
         self.sim.cells()
     }
 
+    fn discrete_added_mass(&mut self) -> Option<f64> {
+        self.sim.added_mass().ok().map(|m| m[self.dof][self.dof])
+    }
+
     fn save_checkpoint(&self, path: &Path) -> std::io::Result<()> {
         self.sim.save_checkpoint(path)
     }

@@ -40,6 +40,8 @@ pub struct Outcome {
     pub cells: usize,
     pub wall_time_s: f64,
     pub reference: Option<reference::Reference>,
+    /// The discretisation's own added mass along the DOF (CFD only), for comparison.
+    pub grid_added_mass: Option<f64>,
     pub out_dir: PathBuf,
 }
 
@@ -104,6 +106,7 @@ pub fn run_case(case: &Case, setup: &Setup, opts: &CaseRun) -> anyhow::Result<Ou
     };
     let cells = body.cells();
     let history = oscillate::run(body.as_mut(), setup, &run_opts, previous)?;
+    let grid_added_mass = body.discrete_added_mass();
     if let Some(msg) = &history.diverged {
         anyhow::bail!(
             "{name}: {msg}; the history up to there is in {}",
@@ -131,6 +134,13 @@ pub fn run_case(case: &Case, setup: &Setup, opts: &CaseRun) -> anyhow::Result<Ou
                 reference.as_ref().map(|r| r.value)
             )
         );
+        if let Some(g) = grid_added_mass {
+            println!(
+                "  {:<34} {g:.6} (oscillation vs grid: {:+.4} %)",
+                "M_A of the grid itself (direct)",
+                100.0 * (analysis.added_mass - g) / g
+            );
+        }
     }
     Ok(Outcome {
         name,
@@ -140,6 +150,7 @@ pub fn run_case(case: &Case, setup: &Setup, opts: &CaseRun) -> anyhow::Result<Ou
         analysis,
         cells,
         reference,
+        grid_added_mass,
         out_dir: opts.out_dir.clone(),
     })
 }

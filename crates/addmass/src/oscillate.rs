@@ -42,6 +42,12 @@ pub trait OscillatingBody {
     fn step(&mut self, dt: f64) -> Result<Sample, StepError>;
     /// Fluid cells of the discretisation (0 for the analytic body).
     fn cells(&self) -> usize;
+    /// The added mass of the discretisation itself along the DOF, where the solver can give
+    /// it directly (flow: −ρ gᵀL⁻¹g, one Poisson solve): separates the grid's error from the
+    /// oscillation method's.
+    fn discrete_added_mass(&mut self) -> Option<f64> {
+        None
+    }
     /// Write a checkpoint from which the run continues bit for bit.
     fn save_checkpoint(&self, _path: &Path) -> std::io::Result<()> {
         Err(std::io::Error::new(
