@@ -102,6 +102,10 @@ impl FaceLattice<'_> {
         self.values[k] = d;
         d
     }
+    /// The cached value, NaN when not sampled yet.
+    fn peek(&self, iu: i32, iv: i32) -> f64 {
+        self.values[iu as usize + LATTICE * iv as usize]
+    }
     /// Local (u, v) of a lattice point, relative to the face centre.
     fn uv(&self, iu: i32, iv: i32) -> [f64; 2] {
         let mid = (LATTICE / 2) as f64;
@@ -235,11 +239,23 @@ fn face_node(
     tol_e: f64,
     acc: &mut [f64; 3],
 ) {
-    let d0 = lat.get(c[0], c[1]);
     let h = [half as f64 * lat.step[0], half as f64 * lat.step[1]];
     let cuv = lat.uv(c[0], c[1]);
     let half_diagonal = (h[0] * h[0] + h[1] * h[1]).sqrt();
     let a = 4.0 * h[0] * h[1];
+    // A corner already sampled (the parent's centre or corner) decides the node without a
+    // new evaluation when it is farther from the surface than the node's diagonal.
+    let mut d0 = f64::NAN;
+    for (su, sv) in [(-1, -1), (1, -1), (-1, 1), (1, 1)] {
+        let dk = lat.peek(c[0] + su * half, c[1] + sv * half);
+        if dk.abs() >= 2.0 * half_diagonal {
+            d0 = dk;
+            break;
+        }
+    }
+    if d0.is_nan() {
+        d0 = lat.get(c[0], c[1]);
+    }
     if d0 >= half_diagonal {
         acc[0] += a;
         acc[1] += a * cuv[0];
