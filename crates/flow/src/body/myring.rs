@@ -82,31 +82,21 @@ impl MyringHull {
         self.radius_and_slope(self.length()).0
     }
 
+    fn profile(&self) -> Profile<'_> {
+        let (ca, cb) = self.tail_coefficients();
+        Profile {
+            h: self,
+            xn: self.nose_length(),
+            lf: self.forward_length(),
+            l: self.length(),
+            ca,
+            cb,
+        }
+    }
+
     /// r and dr/dξ on the closed profile (no range check).
     fn radius_and_slope(&self, xi: f64) -> (f64, f64) {
-        let half_d = 0.5 * self.d;
-        if xi <= self.nose_length() {
-            let z = (xi + self.a_offset - self.a) / self.a;
-            // w → 0 only for a_offset = 0 at the tip, where the slope is infinite; keep finite.
-            let w = (1.0 - z * z).max(1e-300);
-            let dw = -2.0 * z / self.a;
-            if self.n == 2.0 {
-                let s = w.sqrt();
-                (half_d * s, half_d * 0.5 * dw / s)
-            } else {
-                let r = half_d * w.powf(1.0 / self.n);
-                (r, r / (self.n * w) * dw)
-            }
-        } else if xi <= self.forward_length() {
-            (half_d, 0.0)
-        } else {
-            let tau = xi - self.forward_length();
-            let (ca, cb) = self.tail_coefficients();
-            (
-                half_d - ca * tau * tau + cb * tau * tau * tau,
-                -2.0 * ca * tau + 3.0 * cb * tau * tau,
-            )
-        }
+        self.profile().radius_and_slope(xi)
     }
 
     /// ξ (aft of the nose tip) of a body-frame x.
@@ -120,115 +110,7 @@ impl MyringHull {
     pub fn distance(&self, p: [f64; 3]) -> f64 {
         let xi = self.xi_of_x(p[0]);
         let rho = (p[1] * p[1] + p[2] * p[2]).sqrt();
-        self.meridian_distance(xi, rho)
-    }
-
-    fn meridian_distance(&self, xi: f64, rho: f64) -> f64 {
-        let l = self.length();
-        let xn = self.nose_length();
-        let lf = self.forward_length();
-        let half_d = 0.5 * self.d;
-        let inside = xi > 0.0 && xi < l && rho < self.radius_and_slope(xi).0;
-        let r0 = self.nose_end_radius();
-        let rl = self.tail_end_radius();
-        // Flat end discs and the cylinder: closed-form squared distances.
-        let mut best = xi * xi + (rho - r0).max(0.0).powi(2);
-        best = best.min((xi - l).powi(2) + (rho - rl).max(0.0).powi(2));
-        let dxi_mid = xi.clamp(xn, lf) - xi;
-        best = best.min(dxi_mid * dxi_mid + (rho - half_d).powi(2));
-        // Curved pieces, skipped when their bounding box is already farther than `best`
-        // (validation guarantees r is monotone on each piece, so r ∈ [end radius, d/2]).
-        if box_dist2(xi, rho, 0.0, xn, r0, half_d) < best {
-            best = best.min(self.piece_dist2(xi, rho, 0.0, xn));
-        }
-        if box_dist2(xi, rho, lf, l, rl, half_d) < best {
-            best = best.min(self.piece_dist2(xi, rho, lf, l));
-        }
-        let dist = best.sqrt();
-        if inside {
-            -dist
-        } else {
-            dist
-        }
-    }
-
-    /// Squared distance from (ξ, ρ) to the profile curve on [lo, hi]: a scan of 9 points
-    /// brackets the nearest one, then the stationary condition
-    /// g(s) = (s − ξ) + (r(s) − ρ) r'(s) = 0 is solved by the Illinois method.
-    fn piece_dist2(&self, xi: f64, rho: f64, lo: f64, hi: f64) -> f64 {
-        // Fast path: Newton on g from the foot guess ξ, accepted only if it converges inside
-        // the piece to a minimum (g' > 0); otherwise the scan below.
-        let mut s = xi.clamp(lo, hi);
-        for _ in 0..12 {
-            let (r, dr, ddr) = self.radius_slope_curvature(s);
-            let g = (s - xi) + (r - rho) * dr;
-            let dg = 1.0 + dr * dr + (r - rho) * ddr;
-            if dg <= 0.0 {
-                break;
-            }
-            let next = s - g / dg;
-            if !(next >= lo && next <= hi) {
-                break;
-            }
-            if (next - s).abs() <= 1e-12 * self.d {
-                let r = self.radius_and_slope(next).0;
-                let d2 = (next - xi).powi(2) + (r - rho).powi(2);
-                let ends = |e: f64| (e - xi).powi(2) + (self.radius_and_slope(e).0 - rho).powi(2);
-                return d2.min(ends(lo)).min(ends(hi));
-            }
-            s = next;
-        }
-        self.piece_dist2_scan(xi, rho, lo, hi)
-    }
-
-    /// r, r', r'' (for the Newton fast path).
-    fn radius_slope_curvature(&self, xi: f64) -> (f64, f64, f64) {
-        let (r, dr) = self.radius_and_slope(xi);
-        if xi <= self.nose_length() {
-            // r = R w^(1/n): r'' = r [ (1/n)(1/n − 1) (w'/w)² + (1/n) w''/w ].
-            let z = (xi + self.a_offset - self.a) / self.a;
-            let w = (1.0 - z * z).max(1e-300);
-            let dw = -2.0 * z / self.a;
-            let ddw = -2.0 / (self.a * self.a);
-            let m = 1.0 / self.n;
-            (r, dr, r * (m * (m - 1.0) * (dw / w).powi(2) + m * ddw / w))
-        } else if xi <= self.forward_length() {
-            (r, dr, 0.0)
-        } else {
-            let tau = xi - self.forward_length();
-            let (ca, cb) = self.tail_coefficients();
-            (r, dr, -2.0 * ca + 6.0 * cb * tau)
-        }
-    }
-
-    fn piece_dist2_scan(&self, xi: f64, rho: f64, lo: f64, hi: f64) -> f64 {
-        const SCAN: usize = 8;
-        let dist2 = |s: f64| {
-            let r = self.radius_and_slope(s).0;
-            (s - xi).powi(2) + (r - rho).powi(2)
-        };
-        let g = |s: f64| {
-            let (r, dr) = self.radius_and_slope(s);
-            (s - xi) + (r - rho) * dr
-        };
-        let step = (hi - lo) / SCAN as f64;
-        let mut best = f64::INFINITY;
-        let mut best_k = 0;
-        for k in 0..=SCAN {
-            let v = dist2(lo + step * k as f64);
-            if v < best {
-                best = v;
-                best_k = k;
-            }
-        }
-        let left = lo + step * best_k.saturating_sub(1) as f64;
-        let right = (lo + step * (best_k + 1) as f64).min(hi);
-        let (gl, gr) = (g(left), g(right));
-        if gl < 0.0 && gr > 0.0 {
-            let s = illinois(&g, left, right, gl, gr, 1e-13 * (hi - lo).max(self.d));
-            best = best.min(dist2(s));
-        }
-        best
+        self.profile().meridian_distance(xi, rho)
     }
 
     /// Volume and the centroid's ξ (aft of the nose tip): π∫r² dξ and π∫ξ r² dξ by composite
@@ -294,6 +176,153 @@ impl MyringHull {
             prev = r;
         }
         Ok(())
+    }
+}
+
+/// The profile with its derived constants computed once (tan θ is not cheap).
+struct Profile<'a> {
+    h: &'a MyringHull,
+    xn: f64,
+    lf: f64,
+    l: f64,
+    ca: f64,
+    cb: f64,
+}
+
+impl Profile<'_> {
+    /// r and dr/dξ on the closed profile (no range check).
+    fn radius_and_slope(&self, xi: f64) -> (f64, f64) {
+        let half_d = 0.5 * self.h.d;
+        if xi <= self.xn {
+            let z = (xi + self.h.a_offset - self.h.a) / self.h.a;
+            // w → 0 only for a_offset = 0 at the tip, where the slope is infinite; keep finite.
+            let w = (1.0 - z * z).max(1e-300);
+            let dw = -2.0 * z / self.h.a;
+            if self.h.n == 2.0 {
+                let s = w.sqrt();
+                (half_d * s, half_d * 0.5 * dw / s)
+            } else {
+                let r = half_d * w.powf(1.0 / self.h.n);
+                (r, r / (self.h.n * w) * dw)
+            }
+        } else if xi <= self.lf {
+            (half_d, 0.0)
+        } else {
+            let tau = xi - self.lf;
+            let (ca, cb) = (self.ca, self.cb);
+            (
+                half_d - ca * tau * tau + cb * tau * tau * tau,
+                -2.0 * ca * tau + 3.0 * cb * tau * tau,
+            )
+        }
+    }
+
+    fn meridian_distance(&self, xi: f64, rho: f64) -> f64 {
+        let l = self.l;
+        let xn = self.xn;
+        let lf = self.lf;
+        let half_d = 0.5 * self.h.d;
+        let inside = xi > 0.0 && xi < l && rho < self.radius_and_slope(xi).0;
+        let r0 = self.radius_and_slope(0.0).0;
+        let rl = self.radius_and_slope(self.l).0;
+        // Flat end discs and the cylinder: closed-form squared distances.
+        let mut best = xi * xi + (rho - r0).max(0.0).powi(2);
+        best = best.min((xi - l).powi(2) + (rho - rl).max(0.0).powi(2));
+        let dxi_mid = xi.clamp(xn, lf) - xi;
+        best = best.min(dxi_mid * dxi_mid + (rho - half_d).powi(2));
+        // Curved pieces, skipped when their bounding box is already farther than `best`
+        // (validation guarantees r is monotone on each piece, so r ∈ [end radius, d/2]).
+        if box_dist2(xi, rho, 0.0, xn, r0, half_d) < best {
+            best = best.min(self.piece_dist2(xi, rho, 0.0, xn));
+        }
+        if box_dist2(xi, rho, lf, l, rl, half_d) < best {
+            best = best.min(self.piece_dist2(xi, rho, lf, l));
+        }
+        let dist = best.sqrt();
+        if inside {
+            -dist
+        } else {
+            dist
+        }
+    }
+
+    /// Squared distance from (ξ, ρ) to the profile curve on [lo, hi]: a scan of 9 points
+    /// brackets the nearest one, then the stationary condition
+    /// g(s) = (s − ξ) + (r(s) − ρ) r'(s) = 0 is solved by the Illinois method.
+    fn piece_dist2(&self, xi: f64, rho: f64, lo: f64, hi: f64) -> f64 {
+        // Fast path: Newton on g from the foot guess ξ, accepted only if it converges inside
+        // the piece to a minimum (g' > 0); otherwise the scan below.
+        let mut s = xi.clamp(lo, hi);
+        for _ in 0..12 {
+            let (r, dr, ddr) = self.radius_slope_curvature(s);
+            let g = (s - xi) + (r - rho) * dr;
+            let dg = 1.0 + dr * dr + (r - rho) * ddr;
+            if dg <= 0.0 {
+                break;
+            }
+            let next = s - g / dg;
+            if !(next >= lo && next <= hi) {
+                break;
+            }
+            if (next - s).abs() <= 1e-12 * self.h.d {
+                let r = self.radius_and_slope(next).0;
+                let d2 = (next - xi).powi(2) + (r - rho).powi(2);
+                let ends = |e: f64| (e - xi).powi(2) + (self.radius_and_slope(e).0 - rho).powi(2);
+                return d2.min(ends(lo)).min(ends(hi));
+            }
+            s = next;
+        }
+        self.piece_dist2_scan(xi, rho, lo, hi)
+    }
+
+    /// r, r', r'' (for the Newton fast path).
+    fn radius_slope_curvature(&self, xi: f64) -> (f64, f64, f64) {
+        let (r, dr) = self.radius_and_slope(xi);
+        if xi <= self.xn {
+            // r = R w^(1/n): r'' = r [ (1/n)(1/n − 1) (w'/w)² + (1/n) w''/w ].
+            let z = (xi + self.h.a_offset - self.h.a) / self.h.a;
+            let w = (1.0 - z * z).max(1e-300);
+            let dw = -2.0 * z / self.h.a;
+            let ddw = -2.0 / (self.h.a * self.h.a);
+            let m = 1.0 / self.h.n;
+            (r, dr, r * (m * (m - 1.0) * (dw / w).powi(2) + m * ddw / w))
+        } else if xi <= self.lf {
+            (r, dr, 0.0)
+        } else {
+            let tau = xi - self.lf;
+            let (ca, cb) = (self.ca, self.cb);
+            (r, dr, -2.0 * ca + 6.0 * cb * tau)
+        }
+    }
+
+    fn piece_dist2_scan(&self, xi: f64, rho: f64, lo: f64, hi: f64) -> f64 {
+        const SCAN: usize = 8;
+        let dist2 = |s: f64| {
+            let r = self.radius_and_slope(s).0;
+            (s - xi).powi(2) + (r - rho).powi(2)
+        };
+        let g = |s: f64| {
+            let (r, dr) = self.radius_and_slope(s);
+            (s - xi) + (r - rho) * dr
+        };
+        let step = (hi - lo) / SCAN as f64;
+        let mut best = f64::INFINITY;
+        let mut best_k = 0;
+        for k in 0..=SCAN {
+            let v = dist2(lo + step * k as f64);
+            if v < best {
+                best = v;
+                best_k = k;
+            }
+        }
+        let left = lo + step * best_k.saturating_sub(1) as f64;
+        let right = (lo + step * (best_k + 1) as f64).min(hi);
+        let (gl, gr) = (g(left), g(right));
+        if gl < 0.0 && gr > 0.0 {
+            let s = illinois(&g, left, right, gl, gr, 1e-13 * (hi - lo).max(self.h.d));
+            best = best.min(dist2(s));
+        }
+        best
     }
 }
 
