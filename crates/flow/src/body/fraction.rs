@@ -15,7 +15,9 @@
 //! total is ≲ TOL = 1e-4 of the face area / cell volume. Measured (tests/geometry.rs):
 //! sphere R = 8h, Σ cell fractions → volume within 1.5e-5; disc sections of that sphere from
 //! face fractions within 2.5e-5 (≈ 6e-5 of a face per cut face); REMUS hull section on a
-//! 5 mm grid within 3.7e-5 of a face per cut face; plane cuts exact to rounding. Depth is
+//! 5 mm grid within 3.7e-5 of a face per cut face; plane cuts exact to rounding.
+//! Cut cells cost far more than faces (≈ 60 µs for a sphere at R = 16h, ≈ 200 µs for the
+//! REMUS hull at h = 10 mm): the solver should rely on face apertures. Depth is
 //! capped at 4 (leaves h/16), where a kink (edge, fin, union seam) ends the refinement.
 //! Cost: one SDF evaluation for a face or cell away from the surface; for a cut face the
 //! SDF on at most a 33 × 33 lattice, typically 20–120 evaluations (sphere R = 16h: ≈ 5 µs
@@ -73,6 +75,11 @@ pub fn face_fluid_fraction(
     ((acc[0] / area).clamp(0.0, 1.0), centroid)
 }
 
+/// Cell leaf tolerance factor: tol_e = FACTOR·TOL·h. A leaf errs by ≈ s²·e/3, the cut
+/// patches of a cell total ≈ h², so the cell errs by ≈ e·h²/3: FACTOR 3 is that bound
+/// (6 was tried: sphere volume error 1.5e-5 → 6.1e-5 for no real saving).
+const CELL_TOL_FACTOR: f64 = 3.0;
+
 /// Points per side of the face lattice: leaves at depth MAX_DEPTH have half-size one step.
 const LATTICE: usize = (2 << MAX_DEPTH) + 1;
 /// Face leaf tolerance: tol_e = FACTOR·TOL·h. A leaf errs by ≈ e·s/3, the leaves along a
@@ -120,7 +127,7 @@ impl FaceLattice<'_> {
 /// Accurate to ~1e-4 of the cell volume.
 pub fn cell_fluid_fraction(shape: &Shape, centre: [f64; 3], size: [f64; 3]) -> f64 {
     let sdf = |r: [f64; 3]| shape.distance([centre[0] + r[0], centre[1] + r[1], centre[2] + r[2]]);
-    let tol_e = 3.0 * FRACTION_TOL * size[0].min(size[1]).min(size[2]);
+    let tol_e = CELL_TOL_FACTOR * FRACTION_TOL * size[0].min(size[1]).min(size[2]);
     let mut acc = [0.0; 4];
     let half = [0.5 * size[0], 0.5 * size[1], 0.5 * size[2]];
     cell_node(&sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
