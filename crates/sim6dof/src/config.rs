@@ -12,7 +12,7 @@ use crate::state::Attitude;
 use crate::vehicle::{CoriolisA, Vehicle};
 use crate::SimError;
 use amfile::{AddedMassFile, Dof};
-use casefile::{require_finite, require_positive, CaseError, FieldError};
+use casefile::{require_finite, require_positive, FieldError};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -56,7 +56,7 @@ pub enum AddedMassBase {
     /// The M_A the force model's derivatives give (Prestero's X_u̇, Y_v̇, …).
     FromModel,
     /// A full 6×6 M_A (rows X…N, columns u…r; entries = minus the SNAME derivatives).
-    Matrix([[f64; 6]; 6]),
+    Matrix(Box<[[f64; 6]; 6]>),
 }
 
 /// Entries of M_A from an `amfile::AddedMassFile`.
@@ -488,8 +488,7 @@ fn finish_scenario(
     if let Some(ch) = &sc.vehicle_changes {
         ch.apply(&mut vehicle).map_err(|e| e.in_file(path))?;
     }
-    sc.validate(&vehicle)
-        .map_err(|e| CaseError::from(e.in_file(path)))?;
+    sc.validate(&vehicle).map_err(|e| e.in_file(path))?;
     Ok((sc, vehicle))
 }
 

@@ -65,7 +65,7 @@ fn parse_list(name: &str, s: &str) -> Result<Vec<f64>, String> {
             .iter()
             .map(|p| p.trim().parse::<f64>().map_err(|_| bad("not a number")))
             .collect::<Result<_, _>>()?;
-        if !(n[2] > 0.0) || n[1] < n[0] {
+        if n[2] <= 0.0 || n[2].is_nan() || n[1] < n[0] {
             return Err(bad("start:stop:step needs step > 0 and stop ≥ start"));
         }
         let count = ((n[1] - n[0]) / n[2] + 1e-9).floor() as usize;

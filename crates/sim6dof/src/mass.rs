@@ -16,7 +16,7 @@
 
 use crate::state::skew;
 use casefile::FieldError;
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6, LU, U6};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 /// Rigid-body mass properties about the body origin O.
 #[derive(Clone, Debug, PartialEq)]
@@ -66,10 +66,12 @@ pub fn translate_to_origin(m_p: &Matrix6<f64>, r_p: &Vector3<f64>) -> Matrix6<f6
 }
 
 /// The total mass matrix, checked and factorised once (it is constant during a run).
+/// The solve of eq. 2.2.2 is then a 6×6 product with M⁻¹ (from the LU factors, computed
+/// once): ~36 multiply-adds per step instead of a permuted forward/back substitution.
 #[derive(Clone, Debug)]
 pub struct MassMatrix {
     pub total: Matrix6<f64>,
-    lu: LU<f64, U6, U6>,
+    inverse: Matrix6<f64>,
 }
 
 impl MassMatrix {
@@ -93,17 +95,16 @@ impl MassMatrix {
                 ),
             ));
         }
-        let lu = total.lu();
-        Ok(Self { total, lu })
+        let inverse = total.lu().try_inverse().ok_or_else(|| {
+            FieldError::new(field, "total mass matrix M = M_RB + M_A is singular")
+        })?;
+        Ok(Self { total, inverse })
     }
 
-    /// ν̇ = M⁻¹ τ (thesis eq. 2.2.2), from the stored factorisation; no allocation.
+    /// ν̇ = M⁻¹ τ (thesis eq. 2.2.2); no allocation.
     #[inline]
     pub fn solve(&self, tau: &Vector6<f64>) -> Vector6<f64> {
-        let mut x = *tau;
-        // M passed the positive-definiteness check, so the LU factors are regular.
-        self.lu.solve_mut(&mut x);
-        x
+        self.inverse * tau
     }
 }
 

@@ -134,8 +134,11 @@ pub fn kinematics(att: Attitude, x: &StateVec, r_nb: &Matrix3<f64>, dx: &mut Sta
     dx.fixed_rows_mut::<3>(POS).copy_from(&(r_nb * v));
     match att {
         Attitude::Euler => {
-            let (sf, cf) = x[ATT].sin_cos();
-            let (st, ct) = x[ATT + 1].sin_cos();
+            // sin/cos of φ and θ from R's last row (−sθ, cθ sφ, cθ cφ): no second round of
+            // trigonometry; cθ > 0 away from the θ = ±90° singularity of Euler angles
+            let ct = (r_nb[(2, 1)] * r_nb[(2, 1)] + r_nb[(2, 2)] * r_nb[(2, 2)]).sqrt();
+            let st = -r_nb[(2, 0)];
+            let (sf, cf) = (r_nb[(2, 1)] / ct, r_nb[(2, 2)] / ct);
             let tt = st / ct;
             // T(Θ): φ̇ = p + (q sφ + r cφ) tθ, θ̇ = q cφ − r sφ, ψ̇ = (q sφ + r cφ)/cθ
             let qs_rc = w.y * sf + w.z * cf;

@@ -16,8 +16,8 @@ use sim6dof::Attitude;
 fn steady_surge_reaches_terminal_speed() {
     let (sc, v) = load("straight");
     let f = fly(&v, &sc);
-    let (x_prop, x_uu, x_udot) = (3.86, -1.62, -0.93);
-    let u_term = (x_prop / -x_uu as f64).sqrt();
+    let (x_prop, x_uu, x_udot): (f64, f64, f64) = (3.86, -1.62, -0.93);
+    let u_term = (x_prop / -x_uu).sqrt();
     assert!((u_term - 1.5436).abs() < 5e-5);
     let last = f.samples.last().unwrap();
     let err = (last.nu[0] - u_term).abs() / u_term;
