@@ -12,6 +12,16 @@
 //! contribute nothing. A is symmetric negative semi-definite. Cells whose faces all have
 //! β = 0 (inside the body) are inactive: their p is set to 0.
 //!
+//! Solver: conjugate gradients on −A preconditioned by one geometric multigrid V-cycle
+//! (`multigrid.rs`): 2:1 cell agglomeration that merges a pair only while the merged width
+//! stays below 1.25·2^(l+1)·h_min (cell-wise semi-coarsening: the long stretched cells are
+//! left alone until the coarse core cells catch up), coarse face conductances = Σ fine wet
+//! areas / coarse centre distance, piecewise-constant prolongation with summed
+//! restriction, 2+2 symmetric red-black Gauss–Seidel sweeps, dense Cholesky on the
+//! coarsest level (≤ 512 cells). 7–10 iterations to 1e-8 from 32³ to 128³ on uniform,
+//! stretched (aspect ratio up to 446) and sphere cases; see `tests.rs`
+//! (`poisson_iteration_table`). Parallel over z-planes, deterministic for any thread count.
+//!
 //! Layout (no ghost cells): cell (i, j, k) at `i + nx·(j + ny·k)`; x-faces at
 //! `i + (nx+1)·(j + ny·k)` with i in 0..=nx (face i lies between cells i−1 and i); y-faces at
 //! `i + nx·(j + (ny+1)·k)`; z-faces at `i + nx·(j + ny·k)` with k in 0..=nz.
