@@ -132,7 +132,8 @@ impl Grid {
             cp[dim[d] - 1] = ep[dim[d] - 1] + 0.5 * wp[dim[d] - 1];
             let mut lp = vec![0.0; dim[d]];
             for ip in 1..dim[d] {
-                lp[ip] = cp[ip] - cp[ip - 1];
+                // Same rounding as the Poisson operator's 0.5·(w_{i−1} + w_i).
+                lp[ip] = 0.5 * (wp[ip - 1] + wp[ip]);
             }
             lp[0] = lp[1];
             // Boundary faces: half a cell, as the Poisson operator's Dirichlet distance.

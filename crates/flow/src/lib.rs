@@ -20,6 +20,8 @@ pub mod par;
 pub mod poisson;
 pub mod projection;
 mod simulation;
+#[cfg(test)]
+mod tgv;
 mod vtk;
 
 pub use body::Shape;

@@ -84,6 +84,11 @@ pub struct WallLink {
 pub struct Mask {
     /// Face apertures per direction, padded layout.
     pub beta: [Vec<f64>; 3],
+    /// 1/δ_f per face: the gradient (G p)_f = (p_nb − p_c)/δ_f uses the fluid-volume dual
+    /// distance δ_f = W_f/(β_f A_f) (see [`Mask::new`]); 0 on dry faces.
+    pub inv_dist: [Vec<f64>; 3],
+    /// Fluid volume fraction of each cell (padded; 1 away from the body).
+    pub volume_fraction: Vec<f64>,
     /// Cut cells with their body-flux vectors.
     pub body_cells: Vec<BodyCell>,
     /// Faces set to the rigid velocity, per component.
@@ -222,6 +227,102 @@ impl Mask {
                 }
             }
         }
+        // Fluid volume fractions of the cells near the surface.
+        let mut volume_fraction = vec![1.0; grid.len];
+        for kp in PAD..PAD + n[2] {
+            for jp in PAD..PAD + n[1] {
+                for ip in PAD..PAD + n[0] {
+                    let x = [grid.centre[0][ip], grid.centre[1][jp], grid.centre[2][kp]];
+                    let size = [grid.width[0][ip], grid.width[1][jp], grid.width[2][kp]];
+                    let half_diag =
+                        0.5 * (size[0] * size[0] + size[1] * size[1] + size[2] * size[2]).sqrt();
+                    let dist = body.distance(x);
+                    let c = grid.at(ip, jp, kp);
+                    volume_fraction[c] = if dist > half_diag * 1.01 {
+                        1.0
+                    } else if dist < -half_diag * 1.01 {
+                        0.0
+                    } else {
+                        body.cell_fraction(x, size)
+                    };
+                }
+            }
+        }
+        // Dual (momentum) volume of each face for the pressure gradient: every cell hands its
+        // fluid volume to its two d-faces in proportion to their wet areas, so the kinetic
+        // energy ½ρ Σ_f W_f u_f² counts all the fluid, also the layer between a wall and the
+        // first cell centre (without this a wall lying in a grid plane loses that layer and
+        // the added mass is biased by O(h)). Away from the body W_f = A_f·link_f exactly.
+        // D_β G with G = (p_nb − p_c)/δ_f stays the Poisson operator (coefficients β·link/δ).
+        let mut inv_dist: [Vec<f64>; 3] = [
+            vec![0.0; grid.len],
+            vec![0.0; grid.len],
+            vec![0.0; grid.len],
+        ];
+        for d in 0..3 {
+            let sd = grid.stride[d];
+            let mut hi = [PAD + n[0], PAD + n[1], PAD + n[2]];
+            hi[d] += 1;
+            for kp in PAD..hi[2] {
+                for jp in PAD..hi[1] {
+                    for ip in PAD..hi[0] {
+                        let p = [ip, jp, kp];
+                        let f = grid.at(ip, jp, kp);
+                        let link = grid.link[d][p[d]];
+                        let b = beta[d][f];
+                        if b == 0.0 {
+                            continue;
+                        }
+                        // Share of cell c towards its face `own` (the other d-face `other`):
+                        // the fluid in the half of c next to `own`, and all of c's fluid if
+                        // `other` is dry (that fluid can only move through `own`).
+                        let share =
+                            |c: usize, own_is_high: bool, other: usize, width: f64| -> f64 {
+                                let vf = volume_fraction[c];
+                                if vf == 1.0 && beta[d][other] == 1.0 {
+                                    return 0.5 * width;
+                                }
+                                if beta[d][other] == 0.0 {
+                                    return vf * width;
+                                }
+                                let q = [
+                                    c % grid.stride[1],
+                                    (c % grid.stride[2]) / grid.stride[1],
+                                    c / grid.stride[2],
+                                ];
+                                let mut x = [
+                                    grid.centre[0][q[0]],
+                                    grid.centre[1][q[1]],
+                                    grid.centre[2][q[2]],
+                                ];
+                                let mut size = [
+                                    grid.width[0][q[0]],
+                                    grid.width[1][q[1]],
+                                    grid.width[2][q[2]],
+                                ];
+                                x[d] += if own_is_high {
+                                    0.25 * width
+                                } else {
+                                    -0.25 * width
+                                };
+                                size[d] = 0.5 * width;
+                                0.5 * width * body.cell_fraction(x, size)
+                            };
+                        let mut w_over_a = 0.0;
+                        if p[d] > PAD {
+                            w_over_a += share(f - sd, true, f - sd, grid.width[d][p[d] - 1]);
+                        }
+                        if p[d] < PAD + n[d] {
+                            w_over_a += share(f, false, f + sd, grid.width[d][p[d]]);
+                        }
+                        // δ = W/(β A), kept within [¼, 4]·link so that slivers cannot make
+                        // the operator stiff (any positive δ keeps the scheme consistent).
+                        let delta = (w_over_a / b).clamp(0.25 * link, 4.0 * link);
+                        inv_dist[d][f] = 1.0 / delta;
+                    }
+                }
+            }
+        }
         // Body-flux vectors of the cut cells.
         let mut body_cells = Vec::new();
         let s = grid.stride;
@@ -327,6 +428,8 @@ impl Mask {
         let cut_cells = body_cells.len();
         Self {
             beta,
+            inv_dist,
+            volume_fraction,
             body_cells,
             rigid,
             wall_links,

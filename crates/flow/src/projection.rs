@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! L p = (ρ/Δt)(D_β u* + q(V^{n+1})),   u^{n+1} = u* − (Δt/ρ) G p  on wet faces,
-//! (D_β u)_c = Σ_f β_f area_f u_f·n_f,out,   (G p)_f = (p_nb − p_c)/dist_f,
+//! (D_β u)_c = Σ_f β_f area_f u_f·n_f,out,   (G p)_f = (p_nb − p_c)/δ_f   (δ_f: fluid-volume dual distance, mask.rs),
 //! ```
 //!
 //! so that D_β G = L is exactly the Poisson operator of poisson/ (same β, areas, distances,
@@ -72,7 +72,7 @@ pub fn correct(
     for d in 0..3 {
         let sd = g.stride[d];
         let hi = PAD + g.n[2] + usize::from(d == 2);
-        let (us, beta) = (&ustar[d], &mask.beta[d]);
+        let (us, beta, inv_dist) = (&ustar[d], &mask.beta[d], &mask.inv_dist[d]);
         let side = g.side[d];
         let nd = g.n[d];
         par::for_planes(&mut u[d], plane, PAD..hi, |kp, o| {
@@ -90,7 +90,7 @@ pub fn correct(
                     o[idx - base] = if on_sym {
                         0.0
                     } else if beta[idx] > 0.0 {
-                        us[idx] - dt_over_rho * (p[idx] - p[idx - sd]) / g.link[d][pd]
+                        us[idx] - dt_over_rho * (p[idx] - p[idx - sd]) * inv_dist[idx]
                     } else {
                         us[idx]
                     };

@@ -111,8 +111,16 @@ impl Simulation {
     /// Assemble from a grid and mask (also used by the verification tests without a body).
     pub(crate) fn from_parts(cfg: FlowConfig, grid: Grid, mask: Mask, cs: Option<f64>) -> Self {
         let nc = grid.cells();
-        let beta_cells: [Vec<f64>; 3] =
-            [0, 1, 2].map(|d| to_poisson_faces(&grid, &mask.beta[d], d));
+        // Poisson coefficients β·link/δ, so that its operator is exactly D_β G.
+        let beta_cells: [Vec<f64>; 3] = [0, 1, 2].map(|d| {
+            let mut coef = mask.beta[d].clone();
+            let sd = grid.stride[d];
+            for (f, c) in coef.iter_mut().enumerate() {
+                let pd = (f / sd) % grid.dim[d];
+                *c *= grid.link[d][pd] * mask.inv_dist[d][f];
+            }
+            to_poisson_faces(&grid, &coef, d)
+        });
         let poisson = Poisson::new(
             grid.poisson_grid(),
             [&beta_cells[0], &beta_cells[1], &beta_cells[2]],
