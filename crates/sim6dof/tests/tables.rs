@@ -168,3 +168,55 @@ fn shipped_table_config_flies() {
     let f = fly(&v, &sc);
     assert_eq!(f.samples.last().unwrap().t, 4.0);
 }
+
+/// The shipped CSV is what `tabulate` makes from configs/remus100.ron on the thesis grid
+/// (so the table vehicle stays in step with the Prestero vehicle).
+#[test]
+fn shipped_table_is_reproducible() {
+    let (_, v) = load("case1");
+    let axes = [
+        vec![1.0, 1.5, 2.0],
+        grid(-11.0, 11.0, 23),
+        vec![-5.0, 0.0, 5.0],
+        vec![-4.0, 0.0, 4.0],
+        vec![0.0],
+    ];
+    let fresh = tabulate(&v.model, v.rho_kg_m3, 0.028652, 1.33, axes).unwrap();
+    let shipped = Table::load(&configs().join("tables/remus100-prestero.csv")).unwrap();
+    assert_eq!(fresh.axes, shipped.axes);
+    for (a, b) in fresh.values.iter().zip(&shipped.values) {
+        for k in 0..6 {
+            // the CSV holds 11 significant digits
+            assert!(
+                (a[k] - b[k]).abs() <= 1e-10 * a[k].abs().max(1e-6),
+                "{a:?} vs {b:?}"
+            );
+        }
+    }
+}
+
+/// Leaving the grid: `Clamp` counts the steps, `Refuse` stops the run with the look-up.
+/// The shipped table has δr = 0 only, so any rudder deflection is outside.
+#[test]
+fn outside_the_table_is_clamped_and_counted_or_refused() {
+    let (mut sc, mut v) = load("case1-table");
+    sc.schedule.push(sim6dof::schedule::Switch {
+        at_s: 3.0,
+        elevator_deg: None,
+        rudder_deg: Some(2.0),
+        thrust_n: None,
+        torque_nm: None,
+    });
+    let f = fly(&v, &sc);
+    assert_eq!(f.stats.clamped_steps, 1000, "the last second, 1 ms steps");
+    if let ForceModel::Table(t) = &mut v.model {
+        t.outside = Outside::Refuse;
+    }
+    let f = sim6dof::fly(&v, &sc, &mut sim6dof::Quiet).unwrap();
+    let msg = f.failure.expect("refused").to_string();
+    assert!(
+        msg.contains("left the grid") && msg.contains("δr = 2.000°") && msg.contains("t = 3.001"),
+        "{msg}"
+    );
+    assert!((f.samples.last().unwrap().t - 3.0).abs() < 1e-3);
+}
