@@ -165,6 +165,8 @@ fn cases() -> Vec<CaseDef> {
 
 struct Row {
     name: String,
+    grid_added_mass: Option<f64>,
+    cpu_s: Option<f64>,
     t_vacuum: f64,
     t_water: f64,
     added_mass: f64,
@@ -178,6 +180,18 @@ struct Row {
     wall_s: f64,
     unit: &'static str,
     note: String,
+}
+
+/// CPU time of this process (all threads) from /proc/self/stat, where there is one: the
+/// machine is shared, so wall time alone overstates the cost.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    // USER_HZ is 100 on Linux for every architecture we run on.
+    Some(ticks / 100.0)
 }
 
 fn configs_dir() -> PathBuf {
@@ -206,6 +220,8 @@ fn run_one(def: &CaseDef, tier: Tier, out: &Path) -> anyhow::Result<Row> {
     let reference = addmass::reference::reference(&case.body, case.mode, case.fluid.rho)
         .ok_or_else(|| anyhow::anyhow!("{}: no reference for this shape and mode", def.name))?;
     let start = Instant::now();
+    let cpu0 = cpu_seconds();
+    let mut grid_added_mass = None;
     let (m_a, m_a_unc, t_water, cells, note) = if let Some(ratio) = s.extrapolate {
         let (rows, r) = studies::grid_study(&case, ratio, &out.join(&slug), Solver::Cfd)?;
         let fine = &rows[2];
@@ -235,6 +251,7 @@ fn run_one(def: &CaseDef, tier: Tier, out: &Path) -> anyhow::Result<Row> {
                 print_summary: false,
             },
         )?;
+        grid_added_mass = o.grid_added_mass;
         (
             o.analysis.added_mass,
             o.analysis.added_mass_uncorrected,
@@ -247,8 +264,11 @@ fn run_one(def: &CaseDef, tier: Tier, out: &Path) -> anyhow::Result<Row> {
         )
     };
     let wall_s = start.elapsed().as_secs_f64();
+    let cpu_s = cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
     Ok(Row {
         name: def.name.to_string(),
+        grid_added_mass,
+        cpu_s,
         t_vacuum: setup.t_vacuum,
         t_water,
         added_mass: m_a,
@@ -267,7 +287,7 @@ fn run_one(def: &CaseDef, tier: Tier, out: &Path) -> anyhow::Result<Row> {
 
 fn table(rows: &[Row], failed: &[(String, String)], tier: Tier, total_s: f64) -> String {
     let mut s = format!(
-        "Tier `{}`: {} cases, total wall time {:.0} s.\n\n| case | T_vacuum [s] | T_water [s] | m_a (phase-corrected) | m_a (uncorrected) | reference | error | tolerance | thesis error | cells | Δt [s] | wall [s] | notes |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "Tier `{}`: {} cases, total wall time {:.0} s.\n\n| case | T_vacuum [s] | T_water [s] | m_a (phase-corrected) | m_a (uncorrected) | grid's own M_A | reference | error | tolerance | thesis error | cells | Δt [s] | wall [s] | CPU [s] | notes |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         match tier {
             Tier::Ci => "ci",
             Tier::Full => "full",
@@ -278,12 +298,13 @@ fn table(rows: &[Row], failed: &[(String, String)], tier: Tier, total_s: f64) ->
     for r in rows {
         let pass = r.error.abs() <= r.tolerance;
         s.push_str(&format!(
-            "| {} | {:.5} | {:.5} | {:.4} {u} | {:.4} {u} | {:.4} {u} | {:+.2} % {} | {:.1} % | {} | {} | {:.3e} | {:.0} | {} |\n",
+            "| {} | {:.5} | {:.5} | {:.4} {u} | {:.4} {u} | {} | {:.4} {u} | {:+.2} % {} | {:.1} % | {} | {} | {:.3e} | {:.0} | {} | {} |\n",
             r.name,
             r.t_vacuum,
             r.t_water,
             r.added_mass,
             r.added_mass_uncorrected,
+            r.grid_added_mass.map_or("—".into(), |g| format!("{g:.4}")),
             r.reference,
             100.0 * r.error,
             if pass { "✓" } else { "✗" },
@@ -292,13 +313,14 @@ fn table(rows: &[Row], failed: &[(String, String)], tier: Tier, total_s: f64) ->
             r.cells,
             r.dt,
             r.wall_s,
+            r.cpu_s.map_or("—".into(), |c| format!("{c:.0}")),
             r.note,
             u = r.unit
         ));
     }
     for (name, e) in failed {
         s.push_str(&format!(
-            "| {name} | — | — | — | — | — | failed: {e} | | | | | | |\n"
+            "| {name} | — | — | — | — | — | failed: {e} | | | | | | | | |\n"
         ));
     }
     s

@@ -115,12 +115,17 @@ fn real_main() -> anyhow::Result<()> {
             let out = out.unwrap_or_else(|| addmass::default_out_dir(&c).join("grid-study"));
             let (rows, r) = studies::grid_study(&c, ratio, &out, Solver::Cfd)?;
             let mut s = String::from(
-                "| h [m] | cells | T water [s] | m_a | wall [s] |\n|---|---|---|---|---|\n",
+                "| h [m] | cells | T water [s] | m_a | grid's own M_A | wall [s] |\n|---|---|---|---|---|---|\n",
             );
             for g in &rows {
                 s.push_str(&format!(
-                    "| {:.5} | {} | {:.6} | {:.6} | {:.1} |\n",
-                    g.h, g.cells, g.t_water, g.added_mass, g.wall_time_s
+                    "| {:.5} | {} | {:.6} | {:.6} | {} | {:.1} |\n",
+                    g.h,
+                    g.cells,
+                    g.t_water,
+                    g.added_mass,
+                    g.grid_added_mass.map_or("—".into(), |m| format!("{m:.6}")),
+                    g.wall_time_s
                 ));
             }
             s.push_str(&format!(

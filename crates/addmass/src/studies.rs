@@ -14,6 +14,8 @@ pub struct TimestepRow {
     pub t_water: f64,
     pub added_mass: f64,
     pub added_mass_uncorrected: f64,
+    /// The grid's own added mass (the Δt → 0 limit on this grid), CFD only.
+    pub grid_added_mass: Option<f64>,
     pub wall_time_s: f64,
 }
 
@@ -51,6 +53,7 @@ pub fn timestep_study(
             t_water: o.analysis.t_water,
             added_mass: o.analysis.added_mass,
             added_mass_uncorrected: o.analysis.added_mass_uncorrected,
+            grid_added_mass: o.grid_added_mass,
             wall_time_s: o.wall_time_s,
         });
     }
@@ -77,6 +80,11 @@ pub fn timestep_table(rows: &[TimestepRow]) -> String {
             r.added_mass,
             r.added_mass_uncorrected,
             r.wall_time_s
+        ));
+    }
+    if let Some(g) = rows.iter().find_map(|r| r.grid_added_mass) {
+        s.push_str(&format!(
+            "\nThe grid's own added mass (Δt → 0 limit of this grid): {g:.5}\n"
         ));
     }
     s
@@ -122,6 +130,8 @@ pub struct GridRow {
     pub h: f64,
     pub cells: usize,
     pub added_mass: f64,
+    /// The grid's own added mass, CFD only.
+    pub grid_added_mass: Option<f64>,
     pub t_water: f64,
     pub wall_time_s: f64,
 }
@@ -165,6 +175,7 @@ pub fn grid_study(
             h: setup.grid.h,
             cells: o.cells,
             added_mass: o.analysis.added_mass,
+            grid_added_mass: o.grid_added_mass,
             t_water: o.analysis.t_water,
             wall_time_s: o.wall_time_s,
         });
