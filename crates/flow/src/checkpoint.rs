@@ -6,7 +6,7 @@ use crate::simulation::Simulation;
 use crate::FlowError;
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"FLOWCKP1";
+const MAGIC: &[u8; 8] = b"FLOWCKP2";
 
 pub fn save(sim: &Simulation, path: &Path) -> std::io::Result<()> {
     let (state, time, steps, dt_prev, force, fields) = sim.checkpoint_view();
@@ -80,7 +80,7 @@ pub fn load(sim: &mut Simulation, path: &Path) -> Result<(), FlowError> {
         }
     }
     let steps = r.u64()?;
-    let mut scalars = [0.0; 26];
+    let mut scalars = [0.0; 32];
     for s in scalars.iter_mut() {
         *s = r.f64()?;
     }
@@ -108,5 +108,6 @@ pub fn load(sim: &mut Simulation, path: &Path) -> Result<(), FlowError> {
     parts.state.v.copy_from_slice(&scalars[8..14]);
     parts.state.a.copy_from_slice(&scalars[14..20]);
     parts.force.copy_from_slice(&scalars[20..26]);
+    parts.force_pressure.copy_from_slice(&scalars[26..32]);
     Ok(())
 }

@@ -63,7 +63,7 @@ pub fn validate(body: &FreeBody) -> Result<(), FieldError> {
         for l in 0..k {
             d -= a[k][l] * a[k][l];
         }
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return Err(FieldError::new(
                 "free_body.mass",
                 "not positive definite on the free DOFs",

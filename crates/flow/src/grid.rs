@@ -113,9 +113,7 @@ impl Grid {
             let nd = n[d];
             // Padded edges: ghost edges mirror the first/last cells' widths.
             let mut ep = vec![0.0; dim[d]];
-            for i in 0..=nd {
-                ep[i + PAD] = e[i];
-            }
+            ep[PAD..=PAD + nd].copy_from_slice(&e[..=nd]);
             for g in 1..=PAD {
                 ep[PAD - g] = 2.0 * e[0] - e[g.min(nd)];
             }

@@ -8,6 +8,10 @@
 //!
 //! Entry point: [`Simulation`].
 
+// Stencil code indexes several arrays (components, directions, DOFs) by the same loop index;
+// index loops say that more plainly than zipped iterators.
+#![allow(clippy::needless_range_loop)]
+
 pub mod body;
 mod checkpoint;
 pub mod convection;

@@ -50,6 +50,8 @@ pub struct Simulation {
     steps: u64,
     dt_prev: Option<f64>,
     force: [f64; 6],
+    /// Pressure part of `force`.
+    force_pressure: [f64; 6],
     /// Whole-body factor per force component under the mirror planes (0: cancels).
     sym_factor: [f64; 6],
     partials: Vec<(f64, usize)>,
@@ -165,6 +167,7 @@ impl Simulation {
             steps: 0,
             dt_prev: None,
             force: [0.0; 6],
+            force_pressure: [0.0; 6],
             sym_factor,
             partials,
         }
@@ -219,6 +222,11 @@ impl Simulation {
     /// Fluid force and moment about the pivot, body axes, from the last step (whole body).
     pub fn force(&self) -> [f64; 6] {
         self.force
+    }
+
+    /// Pressure part of [`Simulation::force`] (the rest is the wall shear).
+    pub fn pressure_force(&self) -> [f64; 6] {
+        self.force_pressure
     }
 
     /// Whole-body factor per force component under the mirror planes (0 where the component
@@ -293,7 +301,8 @@ impl Simulation {
             POISSON_MAX_ITER,
         )?;
         self.p_full.copy_from_slice(&self.p_solve);
-        let f_p = self.pressure_force(&self.p_full);
+        let f_p = self.pressure_force_of(&self.p_full);
+        self.force_pressure = f_p;
         self.finish_step(dt, v_new, add6(&f_p, &f_visc), stats.iterations)
     }
 
@@ -348,12 +357,12 @@ impl Simulation {
             POISSON_TOL,
             POISSON_MAX_ITER,
         )?;
-        let f0 = add6(&self.pressure_force(&self.p_solve), &f_visc);
+        let f0 = add6(&self.pressure_force_of(&self.p_solve), &f_visc);
         // K_ij = (ρ/Δt) · S_i Σ_c g_{c,i} (L⁻¹ g_j)_c.
         let mut k_fluid = [[0.0; 6]; 6];
         for j in 0..6 {
             if let Some(x) = &self.unit_p[j] {
-                let fj = self.pressure_force(x);
+                let fj = self.pressure_force_of(x);
                 for i in 0..6 {
                     k_fluid[i][j] = scale * fj[i];
                 }
@@ -375,6 +384,7 @@ impl Simulation {
                 *f += k_fluid[i][j] * v_new[j];
             }
         }
+        self.force_pressure = [0, 1, 2, 3, 4, 5].map(|i| force[i] - f_visc[i]);
         self.finish_step(dt, v_new, force, stats.iterations)
     }
 
@@ -420,7 +430,8 @@ impl Simulation {
             })
         };
         if !max_velocity.is_finite()
-            || !(rate * dt <= DIVERGED_CFL)
+            || rate.is_nan()
+            || rate * dt > DIVERGED_CFL
             || force.iter().any(|f| !f.is_finite())
         {
             let location = if max_velocity.is_finite() {
@@ -503,7 +514,7 @@ impl Simulation {
     }
 
     /// F_j = S_j Σ_c p_c g_{c,j} (serial over the cut cells: deterministic).
-    fn pressure_force(&self, p: &[f64]) -> [f64; 6] {
+    fn pressure_force_of(&self, p: &[f64]) -> [f64; 6] {
         let mut f = [0.0; 6];
         for bc in &self.flow.mask.body_cells {
             let pc = p[bc.cell];
@@ -572,13 +583,24 @@ impl Simulation {
                 self.unit_p[j] = Some(self.unit_pressure(j)?);
             }
             if let Some(x) = &self.unit_p[j] {
-                let f = self.pressure_force(x);
+                let f = self.pressure_force_of(x);
                 for i in 0..6 {
                     m[i][j] = -self.flow.rho * f[i];
                 }
             }
         }
         Ok(m)
+    }
+
+    /// Benchmark hook: solve the last step's pressure system again from a zero guess (the
+    /// step itself warm-starts) and return the iteration count. Allocates; not for the loop.
+    #[doc(hidden)]
+    pub fn bench_pressure_solve(&mut self) -> Result<usize, FlowError> {
+        let mut p = vec![0.0; self.cells()];
+        Ok(self
+            .poisson
+            .solve(&self.rhs_p, &mut p, POISSON_TOL, POISSON_MAX_ITER)?
+            .iterations)
     }
 
     /// Write the checkpoint (all state needed to continue bit for bit).
@@ -607,6 +629,7 @@ impl Simulation {
             steps: &mut self.steps,
             dt_prev: &mut self.dt_prev,
             force: &mut self.force,
+            force_pressure: &mut self.force_pressure,
             fields: vec![
                 u0,
                 u1,
@@ -621,15 +644,16 @@ impl Simulation {
         }
     }
 
-    pub(crate) fn checkpoint_view(
-        &self,
-    ) -> (BodyState, f64, u64, Option<f64>, [f64; 6], Vec<&[f64]>) {
+    pub(crate) fn checkpoint_view(&self) -> CheckpointView<'_> {
+        let mut forces = [0.0; 12];
+        forces[..6].copy_from_slice(&self.force);
+        forces[6..].copy_from_slice(&self.force_pressure);
         (
             self.state,
             self.time,
             self.steps,
             self.dt_prev,
-            self.force,
+            forces,
             vec![
                 &self.flow.u[0],
                 &self.flow.u[1],
@@ -645,12 +669,16 @@ impl Simulation {
     }
 }
 
+/// Body state, time, steps, last Δt, forces (total, pressure) and the field arrays.
+pub(crate) type CheckpointView<'a> = (BodyState, f64, u64, Option<f64>, [f64; 12], Vec<&'a [f64]>);
+
 pub(crate) struct CheckpointParts<'a> {
     pub state: &'a mut BodyState,
     pub time: &'a mut f64,
     pub steps: &'a mut u64,
     pub dt_prev: &'a mut Option<f64>,
     pub force: &'a mut [f64; 6],
+    pub force_pressure: &'a mut [f64; 6],
     pub fields: Vec<&'a mut Vec<f64>>,
 }
 
