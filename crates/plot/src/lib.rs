@@ -135,7 +135,8 @@ fn bounds(chart: &Chart) -> ((f64, f64), (f64, f64)) {
 /// Short tick labels: plain decimals for moderate magnitudes, exponent form otherwise.
 fn tick(v: f64) -> String {
     let a = v.abs();
-    if a == 0.0 {
+    // Ticks computed as k·step carry rounding noise (−1e−19 for zero): treat it as zero.
+    if a < 1e-12 {
         "0".into()
     } else if !(1e-3..1e5).contains(&a) {
         format!("{v:.0e}")
