@@ -159,7 +159,9 @@ impl Mask {
             let (a, b) = ((d + 1) % 3, (d + 2) % 3);
             let mut hi = [PAD + n[0], PAD + n[1], PAD + n[2]];
             hi[d] += 1;
-            for kp in PAD..hi[2] {
+            // Fractions in parallel over planes, scattered in plane order (deterministic).
+            let rows = crate::par::map_planes(PAD..hi[2], |kp| {
+                let mut out = Vec::with_capacity((hi[0] - PAD) * (hi[1] - PAD));
                 for jp in PAD..hi[1] {
                     for ip in PAD..hi[0] {
                         let p = [ip, jp, kp];
@@ -168,7 +170,6 @@ impl Mask {
                         let (lo, hi_axis) = (a.min(b), a.max(b));
                         let size = [grid.width[lo][p[lo]], grid.width[hi_axis][p[hi_axis]]];
                         let dist = body.distance(x);
-                        phi[d][idx] = dist;
                         let half_diag = 0.5 * (size[0] * size[0] + size[1] * size[1]).sqrt();
                         let (frac, xc) = if dist > half_diag * 1.01 {
                             (1.0, x)
@@ -180,19 +181,25 @@ impl Mask {
                         // Slivers below 1e-9 of the face carry nothing measurable and would
                         // only make the operator stiff.
                         let frac = if frac < 1e-9 { 0.0 } else { frac.min(1.0) };
-                        beta[d][idx] = frac;
-                        centroid[d][idx] = xc;
-                        if frac == 0.0 || (no_slip && dist <= 0.0) {
-                            rigid[d].push(RigidFace { padded: idx, x });
-                        }
+                        out.push((idx, frac, xc, dist, x));
                     }
+                }
+                out
+            });
+            for (idx, frac, xc, dist, x) in rows.into_iter().flatten() {
+                phi[d][idx] = dist;
+                beta[d][idx] = frac;
+                centroid[d][idx] = xc;
+                if frac == 0.0 || (no_slip && dist <= 0.0) {
+                    rigid[d].push(RigidFace { padded: idx, x });
                 }
             }
         }
         // A face that borders a wholly solid cell carries no flux, whatever its own fraction:
         // this settles faces lying exactly in a plane of the surface (a cube's faces on grid
         // planes), which the face fraction alone counts as wet.
-        for kp in PAD..PAD + n[2] {
+        let solid_cells = crate::par::map_planes(PAD..PAD + n[2], |kp| {
+            let mut out = Vec::new();
             for jp in PAD..PAD + n[1] {
                 for ip in PAD..PAD + n[0] {
                     let x = [grid.centre[0][ip], grid.centre[1][jp], grid.centre[2][kp]];
@@ -200,36 +207,42 @@ impl Mask {
                     let half_diag =
                         0.5 * (size[0] * size[0] + size[1] * size[1] + size[2] * size[2]).sqrt();
                     let dist = body.distance(x);
+                    // Centre within half a cell of the fluid: the cell holds fluid; deeper than
+                    // the half-diagonal: its faces are dry already.
                     if dist > -0.5 * (1.0 - 1e-6) * size[0].min(size[1]).min(size[2])
                         || dist < -half_diag * 1.01
                     {
-                        continue; // centre in fluid or near it: not wholly solid; or deep inside: faces already dry
+                        continue;
                     }
                     if body.cell_fraction(x, size) < 1e-9 {
-                        let c = grid.at(ip, jp, kp);
-                        for d in 0..3 {
-                            for f in [c, c + grid.stride[d]] {
-                                if beta[d][f] > 0.0 {
-                                    beta[d][f] = 0.0;
-                                    let p = [
-                                        f % grid.stride[1],
-                                        (f % grid.stride[2]) / grid.stride[1],
-                                        f / grid.stride[2],
-                                    ];
-                                    rigid[d].push(RigidFace {
-                                        padded: f,
-                                        x: face_centre(grid, d, p),
-                                    });
-                                }
-                            }
-                        }
+                        out.push(grid.at(ip, jp, kp));
+                    }
+                }
+            }
+            out
+        });
+        for c in solid_cells.into_iter().flatten() {
+            for d in 0..3 {
+                for f in [c, c + grid.stride[d]] {
+                    if beta[d][f] > 0.0 {
+                        beta[d][f] = 0.0;
+                        let p = [
+                            f % grid.stride[1],
+                            (f % grid.stride[2]) / grid.stride[1],
+                            f / grid.stride[2],
+                        ];
+                        rigid[d].push(RigidFace {
+                            padded: f,
+                            x: face_centre(grid, d, p),
+                        });
                     }
                 }
             }
         }
         // Fluid volume fractions of the cells near the surface.
         let mut volume_fraction = vec![1.0; grid.len];
-        for kp in PAD..PAD + n[2] {
+        let rows = crate::par::map_planes(PAD..PAD + n[2], |kp| {
+            let mut out = Vec::new();
             for jp in PAD..PAD + n[1] {
                 for ip in PAD..PAD + n[0] {
                     let x = [grid.centre[0][ip], grid.centre[1][jp], grid.centre[2][kp]];
@@ -237,19 +250,25 @@ impl Mask {
                     let half_diag =
                         0.5 * (size[0] * size[0] + size[1] * size[1] + size[2] * size[2]).sqrt();
                     let dist = body.distance(x);
-                    let c = grid.at(ip, jp, kp);
-                    volume_fraction[c] = if dist > half_diag * 1.01 {
-                        1.0
-                    } else if dist < -half_diag * 1.01 {
+                    if dist > half_diag * 1.01 {
+                        continue;
+                    }
+                    let vf = if dist < -half_diag * 1.01 {
                         0.0
                     } else {
                         body.cell_fraction(x, size)
                     };
+                    out.push((grid.at(ip, jp, kp), vf));
                 }
             }
+            out
+        });
+        for (c, vf) in rows.into_iter().flatten() {
+            volume_fraction[c] = vf;
         }
-        // Dual (momentum) volume of each face for the pressure gradient: every cell hands its
-        // fluid volume to its two d-faces in proportion to their wet areas, so the kinetic
+        // Dual (momentum) volume of each face for the pressure gradient: every cell hands the
+        // fluid in its half next to a d-face to that face (all its fluid if the opposite face
+        // is dry), so the kinetic
         // energy ½ρ Σ_f W_f u_f² counts all the fluid, also the layer between a wall and the
         // first cell centre (without this a wall lying in a grid plane loses that layer and
         // the added mass is biased by O(h)). Away from the body W_f = A_f·link_f exactly.
@@ -263,7 +282,10 @@ impl Mask {
             let sd = grid.stride[d];
             let mut hi = [PAD + n[0], PAD + n[1], PAD + n[2]];
             hi[d] += 1;
-            for kp in PAD..hi[2] {
+            let beta = &beta;
+            let volume_fraction = &volume_fraction;
+            let rows = crate::par::map_planes(PAD..hi[2], |kp| {
+                let mut out = Vec::with_capacity((hi[0] - PAD) * (hi[1] - PAD));
                 for jp in PAD..hi[1] {
                     for ip in PAD..hi[0] {
                         let p = [ip, jp, kp];
@@ -318,9 +340,13 @@ impl Mask {
                         // δ = W/(β A), kept within [¼, 4]·link so that slivers cannot make
                         // the operator stiff (any positive δ keeps the scheme consistent).
                         let delta = (w_over_a / b).clamp(0.25 * link, 4.0 * link);
-                        inv_dist[d][f] = 1.0 / delta;
+                        out.push((f, 1.0 / delta));
                     }
                 }
+                out
+            });
+            for (f, inv) in rows.into_iter().flatten() {
+                inv_dist[d][f] = inv;
             }
         }
         // Body-flux vectors of the cut cells.

@@ -65,3 +65,12 @@ where
     }
     best
 }
+
+/// `f(kp)` for each plane in `range`, in parallel, results in plane order (set-up loops).
+pub fn map_planes<T, F>(range: std::ops::Range<usize>, f: F) -> Vec<T>
+where
+    T: Send,
+    F: Fn(usize) -> T + Sync + Send,
+{
+    range.into_par_iter().map(f).collect()
+}
