@@ -1,0 +1,349 @@
+//! The six oscillation modes of REMUS 100 (thesis §4.2.2, Tables 4.5/4.6): the case files,
+//! the resolutions, and a run that records the whole fluid force (all six components) so the
+//! coupling terms can be taken from the same runs ([`crate::coupling`]).
+//!
+//! The run loop is ours rather than `addmass::run_case`, because addmass's history keeps only
+//! the force along the oscillating DOF; the period analysis is addmass's own
+//! (`addmass::results::analyse`), so the diagonal values are computed exactly as `addmass
+//! oscillate` computes them.
+
+use addmass::case::{Case, GridCase, Resolution, Setup};
+use addmass::oscillate::{History, Sample};
+use addmass::results::Analysis;
+use amfile::Dof;
+use flow::{FreeBody, Simulation};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Grid resolutions, as cells across the body's largest dimension (its bounding box: 1.443 m,
+/// twice the tail's 0.7216 m distance from the CB). Ratio √2 between levels (Richardson);
+/// costs measured in docs/remus.md.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+pub enum Level {
+    /// 32 cells/L: h = 45 mm (4.2 cells across the hull diameter).
+    Coarse,
+    /// 45.25 cells/L: h = 31.9 mm (6 cells across the diameter).
+    Medium,
+    /// 64 cells/L: h = 22.5 mm (8.5 cells across the diameter).
+    Production,
+}
+
+impl Level {
+    pub const ALL: [Level; 3] = [Level::Coarse, Level::Medium, Level::Production];
+
+    /// Cells across the body's length.
+    pub fn cells_per_length(self) -> f64 {
+        match self {
+            Level::Coarse => 32.0,
+            Level::Medium => 32.0 * std::f64::consts::SQRT_2,
+            Level::Production => 64.0,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::Coarse => "coarse",
+            Level::Medium => "medium",
+            Level::Production => "production",
+        }
+    }
+}
+
+/// Refinement ratio between successive levels.
+pub const LEVEL_RATIO: f64 = std::f64::consts::SQRT_2;
+
+/// Mirror planes each mode allows (x=0, y=0, z=0 through the CB). The fins in + configuration
+/// map onto themselves under y → −y and z → −z (tested in tests/geometry.rs); the hull is not
+/// symmetric fore–aft, so never x. Translation along an axis keeps the planes normal to the
+/// other two; rotation about an axis keeps only the plane normal to it (roll: that is x, which
+/// the hull lacks, so none).
+pub fn symmetry(mode: Dof) -> [bool; 3] {
+    match mode {
+        Dof::Surge => [false, true, true],
+        Dof::Sway => [false, false, true],
+        Dof::Heave => [false, true, false],
+        Dof::Roll => [false, false, false],
+        Dof::Pitch => [false, true, false],
+        Dof::Yaw => [false, false, true],
+    }
+}
+
+/// File-name stem of a mode: surge, sway, …
+pub fn mode_name(mode: Dof) -> &'static str {
+    match mode {
+        Dof::Surge => "surge",
+        Dof::Sway => "sway",
+        Dof::Heave => "heave",
+        Dof::Roll => "roll",
+        Dof::Pitch => "pitch",
+        Dof::Yaw => "yaw",
+    }
+}
+
+/// The thesis's case for a mode (Tables 4.5/4.6: k = 4392, e_i = 0.05 m or rad,
+/// m = 30.5 kg or I = 30.5 kg·m², pivot at the CB), hull + four fins, water ρ = 1000,
+/// ν = 1e-6 (the thesis's added-mass cases), at the production resolution.
+/// `auto`: the `mass: Auto` variant (virtual mass near the expected added mass; roll, whose
+/// expected value is ≈ 0 for a body of revolution, takes I = 0.1 kg·m² and a spring for the
+/// thesis's vacuum period 0.5236 s instead).
+pub fn thesis_case(mode: Dof, auto: bool) -> Case {
+    use addmass::case::{Amount, FluidSpec, TimeStep, TurbulenceCase, WallCase};
+    let (mass, spring, target_period) = match (auto, mode) {
+        (false, _) => (Amount::Value(30.5), Amount::Value(4392.0), None),
+        (true, Dof::Roll) => (Amount::Value(0.1), Amount::Auto, Some(0.5236)),
+        (true, _) => (Amount::Auto, Amount::Auto, Some(0.5236)),
+    };
+    Case {
+        name: Some(format!(
+            "remus-{}{}",
+            mode_name(mode),
+            if auto { "-auto" } else { "" }
+        )),
+        body: flow::Shape::remus100(true),
+        pivot: [0.0; 3],
+        fluid: FluidSpec {
+            rho: 1000.0,
+            nu: 1.0e-6,
+        },
+        mode,
+        mass,
+        spring,
+        target_period,
+        excitation: 0.05,
+        grid: GridCase {
+            resolution: Resolution::CellsPerLength(Level::Production.cells_per_length()),
+            // Uniform cells ≥ 10 cm beyond the fin tips (radius 0.132 m) and the ends (±0.72 m).
+            uniform_half_size: Some([0.85, 0.23, 0.23]),
+            // 3 hull lengths: p = 0 there; a dipole's far field decays as r⁻³, so the domain's
+            // effect on M_A is O((D/R)³) (checked by the far-field row in docs/remus.md).
+            far_field: 4.0,
+            stretch: 1.1,
+            symmetry: symmetry(mode),
+        },
+        time_step: TimeStep {
+            steps_per_period: 52.0,
+        },
+        periods: 3.0,
+        turbulence: TurbulenceCase::Laminar,
+        wall: WallCase::NoSlip,
+    }
+}
+
+/// configs/remus-<mode>[-auto].ron
+pub fn config_path(root: &Path, mode: Dof, auto: bool) -> PathBuf {
+    root.join("configs").join(format!(
+        "remus-{}{}.ron",
+        mode_name(mode),
+        if auto { "-auto" } else { "" }
+    ))
+}
+
+/// Load a mode's case file and set its grid to `level`.
+pub fn load_case(path: &Path, level: Level) -> anyhow::Result<(Case, Setup)> {
+    let (mut case, _) = Case::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+    case.grid.resolution = Resolution::CellsPerLength(level.cells_per_length());
+    let setup = case
+        .resolve()
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    Ok((case, setup))
+}
+
+/// One step's record: the oscillating DOF's state and the whole fluid force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FullSample {
+    pub t: f64,
+    pub q: f64,
+    pub v: f64,
+    /// Fluid force and moment about the CB, body axes, whole body.
+    pub force: [f64; 6],
+}
+
+/// A finished mode run.
+#[derive(Clone, Debug)]
+pub struct ModeRun {
+    pub mode: Dof,
+    pub level: Level,
+    pub setup: Setup,
+    pub samples: Vec<FullSample>,
+    pub analysis: Analysis,
+    pub cells: usize,
+    pub wall_time_s: f64,
+    /// The grid's own M_A (−ρ gᵀL⁻¹g), columns the mirror planes allow.
+    pub grid_added_mass: [[f64; 6]; 6],
+}
+
+/// One DOF free on its spring, as `addmass`'s CFD adapter sets it up (only the fluid force
+/// along the DOF moves the body, thesis §3.2.3).
+fn free_body(setup: &Setup) -> FreeBody {
+    let dof = setup.mode.index();
+    let mut free = [false; 6];
+    free[dof] = true;
+    let mut mass = [[0.0; 6]; 6];
+    for (i, row) in mass.iter_mut().enumerate() {
+        row[i] = setup.mass;
+    }
+    let mut stiffness = [0.0; 6];
+    stiffness[dof] = setup.spring;
+    let mut equilibrium = [0.0; 6];
+    equilibrium[dof] = setup.equilibrium;
+    FreeBody {
+        free,
+        mass,
+        stiffness,
+        equilibrium,
+        external: [0.0; 6],
+    }
+}
+
+/// Run a mode: stream out_dir/history.csv (t, q, v, six force components), analyse the period
+/// with addmass, and take the grid's own M_A. `log` receives one line per ~10 % of the run.
+pub fn run_mode(
+    case: &Case,
+    setup: &Setup,
+    level: Level,
+    out_dir: &Path,
+    log: &mut dyn FnMut(&str),
+) -> anyhow::Result<ModeRun> {
+    std::fs::create_dir_all(out_dir)?;
+    let cfg = addmass::cfd::flow_config(case, setup);
+    let mut sim = Simulation::new(cfg).map_err(|e| anyhow::anyhow!("{}: {e}", case.name()))?;
+    sim.set_body_state([0.0; 6], [0.0; 6]);
+    let cells = sim.cells();
+    let body = free_body(setup);
+    let dof = setup.mode.index();
+    let path = out_dir.join("history.csv");
+    let mut w = std::io::BufWriter::new(std::fs::File::create(&path)?);
+    writeln!(w, "t,q,v,fx,fy,fz,mx,my,mz")?;
+    let mut samples = vec![FullSample {
+        t: 0.0,
+        q: 0.0,
+        v: 0.0,
+        force: [0.0; 6],
+    }];
+    let start = Instant::now();
+    log(&format!(
+        "{} {}: {} cells, h = {:.4} m, dt = {:.5} s, {} steps",
+        case.name(),
+        level.name(),
+        cells,
+        setup.grid.h,
+        setup.dt,
+        setup.steps
+    ));
+    let report_every = (setup.steps / 10).max(1);
+    for step in 0..setup.steps {
+        let info = sim
+            .step_free(setup.dt, &body)
+            .map_err(|e| anyhow::anyhow!("{} {}: {e}", case.name(), level.name()))?;
+        let st = sim.state();
+        let s = FullSample {
+            t: sim.time(),
+            q: st.q[dof],
+            v: st.v[dof],
+            force: info.force,
+        };
+        write!(w, "{:.12e},{:.12e},{:.12e}", s.t, s.q, s.v)?;
+        for f in s.force {
+            write!(w, ",{f:.12e}")?;
+        }
+        writeln!(w)?;
+        samples.push(s);
+        if (step + 1) % report_every == 0 {
+            w.flush()?;
+            log(&format!(
+                "  {} {}: step {}/{} ({:.0} s)",
+                case.name(),
+                level.name(),
+                step + 1,
+                setup.steps,
+                start.elapsed().as_secs_f64()
+            ));
+        }
+    }
+    w.flush()?;
+    let wall_time_s = start.elapsed().as_secs_f64();
+    let grid_added_mass = sim
+        .added_mass()
+        .map_err(|e| anyhow::anyhow!("{}: grid added mass: {e}", case.name()))?;
+    let history = History {
+        samples: samples
+            .iter()
+            .map(|s| Sample {
+                t: s.t,
+                q: s.q,
+                v: s.v,
+                force: s.force[dof],
+            })
+            .collect(),
+        diverged: None,
+        wall_time_s,
+    };
+    let analysis = addmass::results::analyse(setup, &history, case.fluid.nu)
+        .map_err(|e| anyhow::anyhow!("{} {}: period extraction: {e}", case.name(), level.name()))?;
+    let run = ModeRun {
+        mode: setup.mode,
+        level,
+        setup: setup.clone(),
+        samples,
+        analysis,
+        cells,
+        wall_time_s,
+        grid_added_mass,
+    };
+    let text = casefile::to_ron(&run.summary())?;
+    casefile::write_atomic(&out_dir.join("summary.ron"), text.as_bytes())?;
+    Ok(run)
+}
+
+/// What a finished run leaves in summary.ron (read back by `remus report`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunSummary {
+    pub mode: Dof,
+    pub level: String,
+    pub h: f64,
+    pub cells: usize,
+    pub dt: f64,
+    pub steps: u64,
+    pub mass: f64,
+    pub spring: f64,
+    pub t_vacuum: f64,
+    pub t_water: f64,
+    pub added_mass: f64,
+    pub added_mass_thesis_way: f64,
+    pub fit_uncertainty: f64,
+    pub sigma: f64,
+    pub damping_ratio: f64,
+    pub linear_damping: f64,
+    pub wall_time_s: f64,
+    pub grid_added_mass: [[f64; 6]; 6],
+    /// Coupling terms regressed from the cross-forces: (row, value, fit standard error).
+    pub cross: Vec<(Dof, f64, f64)>,
+}
+
+impl ModeRun {
+    pub fn summary(&self) -> RunSummary {
+        let a = &self.analysis;
+        RunSummary {
+            mode: self.mode,
+            level: self.level.name().into(),
+            h: self.setup.grid.h,
+            cells: self.cells,
+            dt: self.setup.dt,
+            steps: self.setup.steps,
+            mass: self.setup.mass,
+            spring: self.setup.spring,
+            t_vacuum: self.setup.t_vacuum,
+            t_water: a.t_water,
+            added_mass: a.added_mass,
+            added_mass_thesis_way: a.added_mass_thesis_way,
+            fit_uncertainty: a.uncertainty,
+            sigma: a.sigma_corrected,
+            damping_ratio: a.damping_ratio,
+            linear_damping: a.linear_damping,
+            wall_time_s: self.wall_time_s,
+            grid_added_mass: self.grid_added_mass,
+            cross: crate::coupling::cross_terms(self),
+        }
+    }
+}

@@ -1,0 +1,210 @@
+//! The tables of docs/remus.md, written from the results (between the markers
+//! `<!-- remus:begin -->` and `<!-- remus:end -->`; the text around them is kept).
+
+use crate::matrix::{ModeStudy, COUPLINGS};
+use crate::modes::mode_name;
+use crate::trajectories::Comparison;
+use amfile::{AddedMassFile, Dof};
+use std::fmt::Write;
+use std::path::Path;
+
+pub const BEGIN: &str =
+    "<!-- remus:begin (written by `remus report`; edit outside the markers) -->";
+pub const END: &str = "<!-- remus:end -->";
+
+/// Prestero's M_A entries (his Appendix B set, ρ = 1030), as M_A = −derivative.
+pub fn prestero(mode: Dof) -> f64 {
+    match mode {
+        Dof::Surge => 0.93,
+        Dof::Sway | Dof::Heave => 35.5,
+        Dof::Roll => 0.0704,
+        Dof::Pitch | Dof::Yaw => 4.88,
+    }
+}
+
+/// The thesis's values (ρ = 1000), from its Table 4.7 periods: k (T/2π)² − m (its Table 4.8
+/// swaps lateral and vertical; see thesis-cases.md). Roll: not obtained.
+pub fn thesis(mode: Dof) -> Option<(f64, f64)> {
+    // (T_water, value)
+    match mode {
+        Dof::Surge => Some((0.5387, 1.785)),
+        Dof::Sway => Some((0.7393, 30.30)),
+        Dof::Heave => Some((0.7458, 31.38)),
+        Dof::Roll => None,
+        Dof::Pitch => Some((0.5489, 3.02)),
+        Dof::Yaw => Some((0.5506, 3.23)),
+    }
+}
+
+fn sname(mode: Dof) -> String {
+    format!("{}_{}̇", mode.force_letter(), mode.velocity_letter())
+}
+
+/// The tables (markdown).
+pub fn tables(
+    studies: &[ModeStudy],
+    file: &AddedMassFile,
+    trajectories: &[Comparison],
+    geometry: &[String],
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{BEGIN}\n");
+    let _ = writeln!(s, "### Geometry (`remus geometry`)\n");
+    for g in geometry {
+        let _ = writeln!(s, "- {g}");
+    }
+    let _ = writeln!(
+        s,
+        "\n### Added mass, diagonal (ρ = 1000 kg/m³; Prestero's at 1030 and rescaled)\n"
+    );
+    let _ = writeln!(s, "| mode | virtual m or I | T vacuum [s] | T water [s] | computed (finest grid) | uncertainty source | Richardson extrapolated | grid's own −ρgᵀL⁻¹g | thesis T [s] / value | Prestero (ρ=1030) / at ρ=1000 |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    for st in studies {
+        let e = st.estimate();
+        let f = st.finest();
+        let i = st.mode.index();
+        let th = thesis(st.mode).map_or("not obtained".to_string(), |(t, v)| {
+            format!("{t:.4} / {v:.3}")
+        });
+        let _ = writeln!(
+            s,
+            "| {} ({}) | {} | {:.4} | {:.5} | **{:.4} ± {:.4}** {} | {} | {} | {:.4} | {} | {:.4} / {:.4} |",
+            mode_name(st.mode),
+            sname(st.mode),
+            f.mass,
+            f.t_vacuum,
+            f.t_water,
+            e.value,
+            e.uncertainty,
+            amfile::units(st.mode, st.mode),
+            e.how,
+            e.extrapolated.map_or("—".into(), |x| format!("{x:.4}")),
+            f.grid_added_mass[i][i],
+            th,
+            prestero(st.mode),
+            prestero(st.mode) * 1000.0 / 1030.0
+        );
+    }
+    let _ = writeln!(s, "\n### Grid study, every run\n");
+    let _ = writeln!(s, "| mode | level | h [m] | cells | Δt [s] | steps | T water [s] | m_a (oscillation) | fit ± | m_a thesis way k/ω_d²−m | grid's own | σ [1/s] | wall [s] |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for st in studies {
+        for r in &st.runs {
+            let i = st.mode.index();
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.4} | {} | {:.5} | {} | {:.5} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.0} |",
+                mode_name(st.mode), r.level, r.h, r.cells, r.dt, r.steps, r.t_water, r.added_mass,
+                r.fit_uncertainty, r.added_mass_thesis_way, r.grid_added_mass[i][i], r.sigma, r.wall_time_s
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\n### Damping (finest grid): decay rate and equivalent linear damping\n"
+    );
+    let _ = writeln!(s, "| mode | σ [1/s] | ζ | 2σ(m + m_a) |");
+    let _ = writeln!(s, "|---|---|---|---|");
+    for st in studies {
+        let f = st.finest();
+        let unit = if st.mode.is_angular() {
+            "N·m·s/rad"
+        } else {
+            "N·s/m"
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {:.4} | {:.5} | {:.3} {unit} |",
+            mode_name(st.mode),
+            f.sigma,
+            f.damping_ratio,
+            f.linear_damping
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n### Coupling terms (in-phase cross-force regression, finest grid)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| M_A entry | SNAME | computed ± u | grid's own | Prestero (ρ=1030) |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for (row, col) in COUPLINGS {
+        let (Some(e), Some(st)) = (file.get(row, col), studies.iter().find(|s| s.mode == col))
+        else {
+            continue;
+        };
+        // Prestero: Z_q̇ = M_ẇ = −1.93, Y_ṙ = N_v̇ = +1.93 → M_A = +1.93, −1.93.
+        let p = if matches!(row, Dof::Heave | Dof::Pitch) {
+            1.93
+        } else {
+            -1.93
+        };
+        let _ = writeln!(
+            s,
+            "| M_A[{:?}][{:?}] | {}_{}̇ = {:+.4} | {:+.4} ± {:.4} | {:+.4} | {:+.2} |",
+            row,
+            col,
+            row.force_letter(),
+            col.velocity_letter(),
+            -e.value,
+            e.value,
+            e.uncertainty.unwrap_or(f64::NAN),
+            st.finest().grid_added_mass[row.index()][col.index()],
+            p
+        );
+    }
+    let prod: Vec<&ModeStudy> = studies
+        .iter()
+        .filter(|s| s.finest().level == "production")
+        .collect();
+    let total: f64 = prod.iter().map(|s| s.finest().wall_time_s).sum();
+    let _ = writeln!(
+        s,
+        "\n### Timing\n\nProduction-grid oscillation runs ({} modes: {}): total wall time {:.0} s = {:.1} min (stepping only; see the conditions below).\n",
+        prod.len(),
+        prod.iter().map(|s| mode_name(s.mode)).collect::<Vec<_>>().join(", "),
+        total,
+        total / 60.0
+    );
+    if !trajectories.is_empty() {
+        let _ = writeln!(s, "### Trajectories at t = 4 s\n");
+        let _ = writeln!(s, "| scenario | depth, Prestero M_A [m] | depth, computed M_A [m] | Δ depth [m] | pitch, Prestero M_A [°] | pitch, computed M_A [°] | Δ pitch [°] |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+        for c in trajectories {
+            let (p, q) = c.final_depth_pitch();
+            let _ = writeln!(
+                s,
+                "| {} | {:.4} | {:.4} | {:+.4} | {:.3} | {:.3} | {:+.3} |",
+                c.scenario,
+                p[0],
+                q[0],
+                q[0] - p[0],
+                p[1],
+                q[1],
+                q[1] - p[1]
+            );
+        }
+        let _ = writeln!(s);
+        for c in trajectories {
+            let stem = c.scenario.trim_start_matches("remus100-");
+            let _ = writeln!(s, "![{}](img/remus-{stem}.png)\n", c.scenario);
+        }
+    }
+    let _ = writeln!(s, "{END}");
+    s
+}
+
+/// Replace the marked block of `doc` (or append it, or create the file).
+pub fn write_into(doc: &Path, block: &str) -> anyhow::Result<()> {
+    let old = std::fs::read_to_string(doc).unwrap_or_default();
+    let new = match (old.find(BEGIN), old.find(END)) {
+        (Some(a), Some(b)) if b > a => {
+            format!("{}{}{}", &old[..a], block.trim_end(), &old[b + END.len()..])
+        }
+        _ => format!("{old}\n{block}"),
+    };
+    casefile::write_atomic(doc, new.as_bytes())?;
+    Ok(())
+}
