@@ -62,103 +62,56 @@ struct CaseDef {
     full: TierSettings,
 }
 
-/// The cases. Resolutions of the CI tier were chosen from measured run times (docs/validation.md).
+/// The cases. Resolutions were chosen from the grid's own added mass against h (`addmass
+/// grid-mass`, docs/validation.md) and measured run times: the CI tier is the cheapest grid
+/// with a margin of at least 1 % to its 3 % tolerance; the full tier the grid that is within
+/// 1 % (sphere 0.3 %) without extrapolation.
 fn cases() -> Vec<CaseDef> {
+    // 26 steps per vacuum period and 2 periods: the time-step study (docs/validation.md) shows
+    // the phase-corrected m_a of an inviscid small-amplitude run flat to 0.004 % from T/10 to
+    // T/208, and 2 periods leave 1.5 cycles to fit after the skipped half period.
+    let t = |cells_per_length: f64, tolerance: f64, extrapolate: Option<f64>| TierSettings {
+        cells_per_length,
+        steps_per_period: 26.0,
+        periods: 2.0,
+        tolerance,
+        extrapolate,
+    };
     vec![
         CaseDef {
             name: "cube (small amplitude)",
             config: "cube-small.ron",
             thesis_error: "+3.4 % (vs 0.638); +1.49 % vs handbook 0.67",
-            ci: TierSettings {
-                cells_per_length: 12.0,
-                steps_per_period: 52.0,
-                periods: 2.5,
-                tolerance: 0.03,
-                extrapolate: None,
-            },
-            full: TierSettings {
-                cells_per_length: 24.0,
-                steps_per_period: 52.0,
-                periods: 3.0,
-                tolerance: 0.01,
-                extrapolate: None,
-            },
+            ci: t(16.0, 0.03, None),
+            full: t(24.0, 0.01, None),
         },
         CaseDef {
             name: "sphere (small amplitude)",
             config: "sphere-small.ron",
             thesis_error: "−1.9 %",
-            ci: TierSettings {
-                cells_per_length: 16.0,
-                steps_per_period: 52.0,
-                periods: 2.5,
-                tolerance: 0.03,
-                extrapolate: None,
-            },
-            full: TierSettings {
-                cells_per_length: 24.0,
-                steps_per_period: 52.0,
-                periods: 3.0,
-                tolerance: 0.003,
-                extrapolate: None,
-            },
+            ci: t(16.0, 0.03, None),
+            full: t(48.0, 0.003, None),
         },
         CaseDef {
             name: "ellipsoid axial",
             config: "ellipsoid-auto.ron",
             thesis_error: "−0.9 % (vs Lamb 0.918); −2.2 % vs 0.93",
-            ci: TierSettings {
-                cells_per_length: 56.0,
-                steps_per_period: 52.0,
-                periods: 2.5,
-                tolerance: 0.03,
-                extrapolate: None,
-            },
-            full: TierSettings {
-                cells_per_length: 112.0,
-                steps_per_period: 52.0,
-                periods: 3.0,
-                tolerance: 0.01,
-                extrapolate: None,
-            },
+            ci: t(56.0, 0.03, None),
+            full: t(112.0, 0.01, None),
         },
         CaseDef {
             name: "ellipsoid lateral",
             config: "ellipsoid-lateral-small.ron",
             thesis_error: "— (not computed)",
-            ci: TierSettings {
-                cells_per_length: 56.0,
-                steps_per_period: 52.0,
-                periods: 2.5,
-                tolerance: 0.03,
-                extrapolate: None,
-            },
-            full: TierSettings {
-                cells_per_length: 112.0,
-                steps_per_period: 52.0,
-                periods: 3.0,
-                tolerance: 0.01,
-                extrapolate: None,
-            },
+            ci: t(56.0, 0.03, None),
+            full: t(112.0, 0.01, None),
         },
         CaseDef {
             name: "ellipsoid pitch",
             config: "ellipsoid-pitch-auto.ron",
             thesis_error: "— (not computed)",
-            ci: TierSettings {
-                cells_per_length: 56.0,
-                steps_per_period: 52.0,
-                periods: 2.5,
-                tolerance: 0.03,
-                extrapolate: None,
-            },
-            full: TierSettings {
-                cells_per_length: 112.0,
-                steps_per_period: 52.0,
-                periods: 3.0,
-                tolerance: 0.01,
-                extrapolate: None,
-            },
+            ci: t(80.0, 0.03, None),
+            full: t(140.0, 0.01, None),
         },
     ]
 }

@@ -125,3 +125,16 @@ impl OscillatingBody for CfdBody {
         self.sim.save_checkpoint(path)
     }
 }
+
+/// The grid's own added mass along the case's DOF (−ρ gᵀL⁻¹g, one Poisson solve, no time
+/// stepping) and the number of cells: the Δt → 0, small-amplitude, inviscid limit of an
+/// oscillation on this grid.
+pub fn grid_added_mass(case: &Case, setup: &Setup) -> anyhow::Result<(f64, usize)> {
+    let mut sim = Simulation::new(flow_config(case, setup))
+        .map_err(|e| anyhow::anyhow!("{}: {e}", case.name()))?;
+    let m = sim
+        .added_mass()
+        .map_err(|e| anyhow::anyhow!("{}: {e}", case.name()))?;
+    let i = setup.mode.index();
+    Ok((m[i][i], sim.cells()))
+}

@@ -49,6 +49,14 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The grid's own added mass (one Poisson solve per grid, no time stepping) at several
+    /// resolutions: how the discretisation converges, cheaply.
+    GridMass {
+        case: PathBuf,
+        /// Cells per body length, comma separated.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![8.0, 12.0, 16.0, 24.0, 32.0])]
+        cells: Vec<f64>,
+    },
     /// Reference added mass for a shape (RON, e.g. "Sphere(radius: 0.31)") or a case file.
     Reference {
         shape_or_case: String,
@@ -137,6 +145,31 @@ fn real_main() -> anyhow::Result<()> {
             ));
             print!("{s}");
             casefile::write_atomic(&out.join("grid-study.md"), s.as_bytes())?;
+        }
+        Command::GridMass { case, cells } => {
+            let (c, _) = load(&case)?;
+            let reference = reference::reference(&c.body, c.mode, c.fluid.rho);
+            println!("| cells/L | h [m] | cells | grid M_A | vs reference | setup [s] |\n|---|---|---|---|---|---|");
+            for n in cells {
+                let mut c2 = c.clone();
+                c2.grid.resolution = addmass::case::Resolution::CellsPerLength(n);
+                let setup = c2
+                    .resolve()
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", case.display()))?;
+                let t0 = std::time::Instant::now();
+                let (m, cells) = addmass::cfd::grid_added_mass(&c2, &setup)?;
+                let err = reference
+                    .as_ref()
+                    .filter(|r| r.value != 0.0)
+                    .map_or("—".into(), |r| {
+                        format!("{:+.3} %", 100.0 * (m - r.value) / r.value)
+                    });
+                println!(
+                    "| {n} | {:.5} | {cells} | {m:.6} | {err} | {:.1} |",
+                    setup.grid.h,
+                    t0.elapsed().as_secs_f64()
+                );
+            }
         }
         Command::Reference { shape_or_case, rho } => {
             let p = Path::new(&shape_or_case);
