@@ -1,13 +1,15 @@
 //! Steady sphere at Re = UD/ν = 100 (body moving at U through still fluid, body frame,
 //! no-slip): drag coefficient C_d = F/(½ρU²πR²), pressure and viscous parts.
 //!
-//! cargo run --release -p flow --example sphere_re100 -- <cells per D> <t_end in D/U>
+//! cargo run --release -p flow --example sphere_re100 -- <cells per D> <t_end in D/U> [UΔt/h] [free-slip]
 use flow::{FlowConfig, Fluid, GridSpec, Shape, Simulation, Turbulence, Wall};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let n: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(16.0);
     let t_end: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(30.0);
+    let courant: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(0.25);
+    let free_slip = args.next().is_some_and(|a| a == "free-slip");
     let (d, u, rho) = (1.0, 1.0, 1.0);
     let h = d / n;
     let cfg = FlowConfig {
@@ -25,12 +27,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         body: Shape::Sphere { radius: 0.5 * d },
         pivot: [0.0; 3],
         turbulence: Turbulence::Laminar,
-        wall: Wall::NoSlip,
+        wall: if free_slip {
+            Wall::FreeSlip
+        } else {
+            Wall::NoSlip
+        },
     };
     let mut sim = Simulation::new(cfg)?;
     let v = [u, 0.0, 0.0, 0.0, 0.0, 0.0];
     sim.set_body_state([0.0; 6], v);
-    let dt = 0.25 * h / u;
+    let dt = courant * h / u;
     let q = 0.5 * rho * u * u * std::f64::consts::PI * 0.25 * d * d;
     let steps = (t_end / dt).round() as usize;
     let t0 = std::time::Instant::now();

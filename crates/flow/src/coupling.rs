@@ -38,11 +38,15 @@ pub fn validate(body: &FreeBody) -> Result<(), FieldError> {
             ));
         }
     }
-    let idx: Vec<usize> = (0..6).filter(|&i| body.free[i]).collect();
-    let mut a: Vec<Vec<f64>> = idx
-        .iter()
-        .map(|&i| idx.iter().map(|&j| body.mass[i][j]).collect())
-        .collect();
+    // Fixed-size storage: this runs every free step and must not allocate.
+    let (idx_buf, m) = free_dofs(body);
+    let idx = &idx_buf[..m];
+    let mut a = [[0.0; 6]; 6];
+    for (r, &i) in idx.iter().enumerate() {
+        for (c, &j) in idx.iter().enumerate() {
+            a[r][c] = body.mass[i][j];
+        }
+    }
     for (r, &i) in idx.iter().enumerate() {
         for (c, &j) in idx.iter().enumerate() {
             if !a[r][c].is_finite()
@@ -57,7 +61,6 @@ pub fn validate(body: &FreeBody) -> Result<(), FieldError> {
         }
     }
     // Cholesky: positive definite on the free DOFs.
-    let m = idx.len();
     for k in 0..m {
         let mut d = a[k][k];
         for l in 0..k {
@@ -82,6 +85,19 @@ pub fn validate(body: &FreeBody) -> Result<(), FieldError> {
     Ok(())
 }
 
+/// Indices of the free DOFs (first `count` entries).
+fn free_dofs(body: &FreeBody) -> ([usize; 6], usize) {
+    let mut idx = [0; 6];
+    let mut m = 0;
+    for i in 0..6 {
+        if body.free[i] {
+            idx[m] = i;
+            m += 1;
+        }
+    }
+    (idx, m)
+}
+
 /// Solve for V^{n+1}. `v_n`, `q_n`: state at t^n; `f0`: fluid force with the free velocities
 /// set to zero; `k_fluid[i][j]`: dF_i/dV_j for free j (zero columns for fixed DOFs).
 /// Fixed DOFs keep `v_fixed`.
@@ -94,10 +110,10 @@ pub fn solve(
     f0: &[f64; 6],
     k_fluid: &[[f64; 6]; 6],
 ) -> [f64; 6] {
-    let free: Vec<usize> = (0..6).filter(|&i| body.free[i]).collect();
-    let m = free.len();
+    let (free_buf, m) = free_dofs(body);
+    let free = &free_buf[..m];
     let mut v = *v_fixed;
-    for &i in &free {
+    for &i in free {
         v[i] = 0.0;
     }
     // Rows of the free DOFs: Σ_j A_ij V_j = b_i.
