@@ -15,7 +15,7 @@
 
 use std::f64::consts::PI;
 
-/// One cycle between two upward zero crossings.
+/// One cycle between a zero crossing and the next crossing in the same direction.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cycle {
     /// Middle of the cycle [s].
@@ -145,25 +145,24 @@ fn cubic_root(ts: &[f64; 4], ys: &[f64; 4], guess: f64, lo: f64, hi: f64) -> f64
     x
 }
 
-/// Cycle periods from the upward crossings of x − x_eq, with the largest |v| in each cycle.
+/// Cycle periods from the zero crossings of x − x_eq: each crossing to the next-but-one (a
+/// full cycle, upward to upward or downward to downward; overlapping, so two estimates per
+/// cycle), with the largest |v| in that cycle.
 pub fn cycles(t: &[f64], x: &[f64], v: &[f64], x_eq: f64) -> Vec<Cycle> {
     let y: Vec<f64> = x.iter().map(|xi| xi - x_eq).collect();
-    let ups: Vec<f64> = zero_crossings(t, &y)
-        .into_iter()
-        .filter(|c| c.1)
-        .map(|c| c.0)
-        .collect();
-    ups.windows(2)
+    let crossings: Vec<f64> = zero_crossings(t, &y).into_iter().map(|c| c.0).collect();
+    crossings
+        .windows(3)
         .map(|w| {
             let v_max = t
                 .iter()
                 .zip(v)
-                .filter(|(ti, _)| **ti >= w[0] && **ti <= w[1])
+                .filter(|(ti, _)| **ti >= w[0] && **ti <= w[2])
                 .map(|(_, vi)| vi.abs())
                 .fold(0.0, f64::max);
             Cycle {
-                t_mid: 0.5 * (w[0] + w[1]),
-                period: w[1] - w[0],
+                t_mid: 0.5 * (w[0] + w[2]),
+                period: w[2] - w[0],
                 v_max,
             }
         })
@@ -245,9 +244,14 @@ pub fn analyse(
     let fit = fit_damped_sinusoid(&tw, &xw, omega0, sigma0, x_eq)?;
 
     let cyc = cycles(t, x, v, fit.offset);
+    // Every other cycle estimate, so that the ones used do not share a half cycle (the
+    // overlapping ones are correlated and would understate the spread's uncertainty).
     let cyc_in: Vec<&Cycle> = cyc
         .iter()
-        .filter(|c| c.t_mid >= t0 && c.t_mid <= t1)
+        .filter(|c| {
+            c.t_mid - 0.5 * c.period >= t0 - 1e-12 && c.t_mid + 0.5 * c.period <= t1 + 1e-12
+        })
+        .step_by(2)
         .collect();
     let u_period_cycles = if cyc_in.len() >= 2 {
         let m = cyc_in.iter().map(|c| c.period).sum::<f64>() / cyc_in.len() as f64;
