@@ -84,6 +84,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let shape = args.first().cloned().unwrap_or_else(|| "sphere".into());
     let lateral = args.iter().any(|a| a == "lateral");
     let res: Vec<f64> = args.iter().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let mut failed = false;
     for n in res {
         let (cfg, m_ref, scale, axis) = case(&shape, n, lateral);
         let t0 = std::time::Instant::now();
@@ -111,6 +112,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ma[axis][axis],
             100.0 * (ma[axis][axis] / m_ref - 1.0),
         );
+        // Issue 3: within 1 % at no more than 32 cells per diameter; checked from 16 up.
+        if n >= 16.0 && (ma_step / m_ref - 1.0).abs() > 0.01 {
+            eprintln!("FAIL: {shape} at {n} cells/D is off by more than 1 %");
+            failed = true;
+        }
+    }
+    if failed {
+        std::process::exit(1);
     }
     Ok(())
 }
