@@ -57,6 +57,14 @@ enum Command {
         #[arg(long, default_value = "docs/img")]
         img: PathBuf,
     },
+    /// The grid's own (inviscid, potential-flow) M_A of a mode's grid, with and without the
+    /// fins: one Poisson solve per DOF, no time stepping.
+    GridAddedMass {
+        #[arg(long, value_enum, default_value = "production")]
+        level: Level,
+        #[arg(long, default_value = "heave")]
+        mode: String,
+    },
     /// Write the docs/remus.md tables from the results in <out>.
     Report {
         #[arg(long, default_value = "docs/remus.md")]
@@ -269,6 +277,31 @@ fn main() -> anyhow::Result<()> {
         }
         Command::Trajectories { added_mass, img } => {
             trajectories(&out, added_mass, &img)?;
+        }
+        Command::GridAddedMass { level, mode } => {
+            let m = parse_mode(&mode)?;
+            for fins in [true, false] {
+                let (mut case, _) =
+                    modes::load_case(&modes::config_path(Path::new("."), m, false), level)?;
+                case.body = flow::Shape::remus100(fins);
+                let setup = case.resolve().map_err(|e| anyhow::anyhow!("{e}"))?;
+                let t0 = std::time::Instant::now();
+                let mut sim = flow::Simulation::new(addmass::cfd::flow_config(&case, &setup))
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                let ma = sim.added_mass().map_err(|e| anyhow::anyhow!("{e}"))?;
+                let i = m.index();
+                println!(
+                    "{} {} {}: {} cells, h = {:.4} m: grid's own M_A[{m:?}][{m:?}] = {:.4}; column: {:?} ({:.0} s)",
+                    modes::mode_name(m),
+                    level.name(),
+                    if fins { "hull + fins" } else { "hull only" },
+                    sim.cells(),
+                    setup.grid.h,
+                    ma[i][i],
+                    (0..6).map(|r| ma[r][i]).collect::<Vec<_>>(),
+                    t0.elapsed().as_secs_f64()
+                );
+            }
         }
         Command::Report { doc } => {
             let comps = trajectories(&out, None, Path::new("docs/img"))?;

@@ -202,7 +202,7 @@ mod tests {
             steps: 100,
             mass: 30.5,
             spring: 4392.0,
-            t_vacuum: 0.5236,
+            t_vacuum: std::f64::consts::FRAC_PI_6,
             t_water: 0.75,
             added_mass: m_a,
             added_mass_thesis_way: m_a,

@@ -91,8 +91,16 @@ pub fn thesis_case(mode: Dof, auto: bool) -> Case {
     use addmass::case::{Amount, FluidSpec, TimeStep, TurbulenceCase, WallCase};
     let (mass, spring, target_period) = match (auto, mode) {
         (false, _) => (Amount::Value(30.5), Amount::Value(4392.0), None),
-        (true, Dof::Roll) => (Amount::Value(0.1), Amount::Auto, Some(0.5236)),
-        (true, _) => (Amount::Auto, Amount::Auto, Some(0.5236)),
+        (true, Dof::Roll) => (
+            Amount::Value(0.1),
+            Amount::Auto,
+            Some(std::f64::consts::FRAC_PI_6),
+        ),
+        (true, _) => (
+            Amount::Auto,
+            Amount::Auto,
+            Some(std::f64::consts::FRAC_PI_6),
+        ),
     };
     Case {
         name: Some(format!(
@@ -121,8 +129,13 @@ pub fn thesis_case(mode: Dof, auto: bool) -> Case {
             stretch: 1.1,
             symmetry: symmetry(mode),
         },
+        // Rotations: the grid turns with the body, so the grid velocity Ω × r reaches
+        // e_i ω R ≈ 2.3 m/s at the far boundary (R = 4 m), where the grid is a tensor product
+        // and the cells along the boundary are still the uniform h: at T/52 that is a Courant
+        // number of 1.1 on the production grid (pitch diverged there at step 81). T/104.8 is
+        // the thesis's own step (π/52 non-dimensional, Table 3.1 case 3) and halves it.
         time_step: TimeStep {
-            steps_per_period: 52.0,
+            steps_per_period: if mode.is_angular() { 104.8 } else { 52.0 },
         },
         periods: 3.0,
         turbulence: TurbulenceCase::Laminar,
