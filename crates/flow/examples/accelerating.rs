@@ -36,7 +36,15 @@ fn case(shape: &str, cells_per_d: f64, lateral: bool) -> (FlowConfig, f64, f64, 
             let a = [0.665, 0.0955, 0.0955];
             let h = 2.0 * a[1] / cells_per_d;
             let vol = 4.0 / 3.0 * std::f64::consts::PI * a[0] * a[1] * a[2];
-            let (k, axis, sym) = if lateral {
+            let pitch = std::env::args().any(|a| a == "pitch");
+            let (k, axis, sym) = if pitch {
+                // k' I_a = k' ρV(a² + b²)/5 (added-mass.md), expressed as k·ρV below.
+                (
+                    0.80530 * (a[0] * a[0] + a[1] * a[1]) / 5.0,
+                    4,
+                    [false, true, false],
+                )
+            } else if lateral {
                 (0.9326, 1, [true, false, true])
             } else {
                 (0.03614, 0, [false, true, true])
@@ -83,6 +91,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let shape = args.first().cloned().unwrap_or_else(|| "sphere".into());
     let lateral = args.iter().any(|a| a == "lateral");
+    // `pitch` (ellipsoid only): rotation about y, moment about the centre.
     let res: Vec<f64> = args.iter().skip(1).filter_map(|a| a.parse().ok()).collect();
     let mut failed = false;
     for n in res {
@@ -107,7 +116,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let ma_step = -last[axis] / a;
         println!(
             "{shape} {}: {n} cells/D, {cells} cells: m_a(step) = {ma_step:.5} kg ({:+.3} %), m_a(L⁻¹) = {:.5} kg ({:+.3} %), ref {m_ref:.5}; {iters} PCG it/step; setup {t_setup:.1} s",
-            if lateral { "lateral" } else { "axial" },
+            if args.iter().any(|a| a == "pitch") {
+                "pitch"
+            } else if lateral {
+                "lateral"
+            } else {
+                "axial"
+            },
             100.0 * (ma_step / m_ref - 1.0),
             ma[axis][axis],
             100.0 * (ma[axis][axis] / m_ref - 1.0),
