@@ -27,6 +27,9 @@ pub use flow::Shape;
 /// error at 20 steps is 0.8 %; below that the phase-error correction dominates the answer).
 pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
 
+/// Largest convective CFL number (peak body speed × Δt / h) a case may ask for.
+pub const MAX_CFL: f64 = 0.8;
+
 /// A free-oscillation case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -440,6 +443,21 @@ impl Case {
         let t_vacuum = 2.0 * PI * (mass / spring).sqrt();
         let t_expected = 2.0 * PI * ((mass + ma_exp.max(0.0)) / spring).sqrt();
         let dt = t_vacuum / self.time_step.steps_per_period;
+        // Convective CFL of the largest body speed, ω_vacuum × amplitude (the first swing is
+        // the fastest): the flow solver's convection is explicit, beyond CFL 1 it diverges
+        // within a few steps (measured: the thesis cube at T/52, CFL 3.4, at step 6).
+        let v_max = 2.0 * PI / t_vacuum * amplitude;
+        let cfl = v_max * dt / h;
+        if cfl > MAX_CFL {
+            let needed = (self.time_step.steps_per_period * cfl / MAX_CFL).ceil();
+            return Err(FieldError::new(
+                "time_step.steps_per_period",
+                format!(
+                    "{} steps per period give a convective CFL number of {cfl:.2} at the peak body speed {v_max:.3} (limit {MAX_CFL}); use at least {needed}",
+                    self.time_step.steps_per_period
+                ),
+            ));
+        }
         let steps = (self.periods * t_expected / dt).ceil() as u64;
         Ok(Setup {
             mode: self.mode,

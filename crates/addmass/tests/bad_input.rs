@@ -116,6 +116,12 @@ fn other_field_checks() {
     assert!(e.contains("target_period"), "{e}");
     let e = refused("periods: 3.0", "periods: 1.0", "periods");
     assert!(e.contains("`periods`"), "{e}");
+    // e_i = 0.25 m at h = 19 mm, T/52: CFL ≈ 1.6.
+    let e = refused("excitation: 0.05", "excitation: 0.25", "cfl");
+    assert!(
+        e.contains("time_step.steps_per_period") && e.contains("CFL"),
+        "{e}"
+    );
     let e = refused("rho: 1000.0", "rho: -1.0", "rho");
     assert!(e.contains("fluid.rho"), "{e}");
 }
