@@ -3,7 +3,7 @@
 default:
     @just --list
 
-# The README's test command.
+# The README's test command (CI runs it).
 test:
     cargo test --workspace --release
 
@@ -11,3 +11,54 @@ test:
 lint:
     cargo fmt --all -- --check
     cargo clippy --workspace --all-targets --release -- -D warnings
+
+# --- sim6dof -------------------------------------------------------------------------
+
+# Fly the built-in REMUS 100 case 1 into out/remus100-case1/.
+fly:
+    cargo run --release -q -p sim6dof -- fly
+
+# Fly every shipped REMUS 100 scenario into out/.
+fly-all:
+    for f in case1 case2 pitchup pitchdown rudder straight case1-table case1-dp5; do cargo run --release -q -p sim6dof -- fly configs/remus100-$f.ron || exit 1; done
+
+# Rebuild the coefficient table from the Prestero vehicle (thesis grid, 621 points).
+tabulate-remus:
+    cargo run --release -q -p sim6dof -- tabulate configs/remus100.ron --out configs/tables/remus100-prestero.csv
+
+# --- addmass -------------------------------------------------------------------------
+
+# One free-oscillation case, e.g. `just oscillate configs/sphere.ron`.
+oscillate case:
+    cargo run --release -q -p addmass -- oscillate {{case}}
+
+# CI tier: cube, sphere, ellipsoid axial/lateral/pitch, each within 3 %.
+validate:
+    cargo run --release -q -p validation -- --tier ci
+
+# Full tier: each within 1 %, the sphere within 0.3 % (run time in docs/validation.md).
+validate-full:
+    cargo run --release -q -p validation -- --tier full
+
+# --- flow solver verification ----------------------------------------------------------
+
+# Heavier verification of the flow solver (issue 3): accelerating bodies at 8–32 cells per
+# diameter, Re = 100 sphere, Poisson iteration table; the fast checks are in `cargo test`.
+verify:
+    cargo run --release -q -p flow --example accelerating -- sphere 8 16 24 32
+    cargo run --release -q -p flow --example accelerating -- ellipsoid 8 16 24
+    cargo run --release -q -p flow --example accelerating -- ellipsoid lateral 8 16 24
+    cargo run --release -q -p flow --example accelerating -- cube 8 16 24 32
+    cargo test --release -p flow poisson_iteration_table -- --ignored --nocapture
+    cargo run --release -q -p flow --example sphere_re100 -- 16 30
+
+# --- REMUS 100 (thesis chapter 4) ------------------------------------------------------
+
+# The whole chapter-4 workflow: geometry, six modes, added-mass file, trajectories, report.
+remus:
+    cargo run --release -q -p remus -- all
+
+# --- performance -----------------------------------------------------------------------
+
+bench:
+    cargo bench --workspace
