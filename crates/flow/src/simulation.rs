@@ -237,9 +237,9 @@ impl Simulation {
 
     /// Time step at Courant number `cfl` for the current flow (convective, relative velocity
     /// |u − w|/Δx per face) capped by the explicit viscous limit of AB2, Δx²/(12 ν_max);
-    /// infinite for fluid and body at rest. Use `cfl` ≤ 0.15 where the body moves at
-    /// O(1) Courant numbers: AB2 with the limited QUICK at the cut cells was stable at 0.125
-    /// and diverged at 0.25 (sphere, 24 cells/D, U = 1; docs/numerics.md).
+    /// infinite for fluid and body at rest. Use `cfl` ≤ 0.25: AB2 with the limited QUICK
+    /// diverged at a local Courant number 0.375 (sphere, 24 cells/D, U = 1, 1.5 U at the
+    /// equator) and ran at 0.27 (docs/numerics.md).
     pub fn cfl_dt(&self, cfl: f64) -> f64 {
         let (rate, _) = self.max_rate();
         let conv = if rate > 0.0 {
