@@ -46,9 +46,12 @@ validate-full:
 # diameter, Re = 100 sphere, Poisson iteration table; the fast checks are in `cargo test`.
 verify:
     cargo run --release -q -p flow --example accelerating -- sphere 8 16 24 32
-    cargo run --release -q -p flow --example accelerating -- ellipsoid 8 16 24
-    cargo run --release -q -p flow --example accelerating -- ellipsoid lateral 8 16 24
+    cargo run --release -q -p flow --example accelerating -- ellipsoid 8 16 24 32
+    cargo run --release -q -p flow --example accelerating -- ellipsoid lateral 8 16 24 32
+    cargo run --release -q -p flow --example accelerating -- ellipsoid pitch 8 16
     cargo run --release -q -p flow --example accelerating -- cube 8 16 24 32
+    cargo test --release -p flow --test coupling -- --nocapture
+    cargo test --release -p flow --lib tgv -- --nocapture
     cargo test --release -p flow poisson_iteration_table -- --ignored --nocapture
     cargo run --release -q -p flow --example sphere_re100 -- 16 30
 
@@ -62,3 +65,12 @@ remus:
 
 bench:
     cargo bench --workspace
+
+bench-flow:
+    cargo bench -p flow --bench solver
+
+bench-poisson:
+    cargo bench -p flow --bench poisson
+
+bench-sim6dof:
+    cargo bench -p sim6dof --bench step
