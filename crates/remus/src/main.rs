@@ -117,12 +117,29 @@ fn run_one(out: &Path, mode: Dof, auto: bool, dir: &str, level: Level) -> anyhow
     Ok(())
 }
 
+/// The studies of all modes found in `out`. A mode whose finest grid is coarser than its
+/// cruciform partner's (sway ↔ heave, yaw ↔ pitch) takes the partner's study, mapped, and
+/// says so; its own runs still show the symmetry holds (docs/remus.md).
 fn studies(out: &Path) -> anyhow::Result<Vec<ModeStudy>> {
-    let mut v = Vec::new();
+    let mut own = Vec::new();
     for mode in Dof::ALL {
         let (_, dir) = variant(mode);
-        if let Some(s) = ModeStudy::load(out, mode, &dir)? {
-            v.push(s);
+        own.push((mode, ModeStudy::load(out, mode, &dir)?));
+    }
+    let level_of = |s: &Option<ModeStudy>| s.as_ref().map(|s| s.runs.len());
+    let mut v = Vec::new();
+    for (mode, st) in &own {
+        let partner = matrix::symmetric_partner(*mode)
+            .and_then(|p| own.iter().find(|(m, _)| *m == p))
+            .and_then(|(_, s)| s.as_ref());
+        match (st, partner) {
+            (_, Some(p))
+                if level_of(st).unwrap_or(0) < p.runs.len() && p.from_symmetry.is_none() =>
+            {
+                v.push(ModeStudy::mapped_from(p, *mode))
+            }
+            (Some(s), _) => v.push(s.clone()),
+            _ => {}
         }
     }
     Ok(v)

@@ -14,6 +14,77 @@ use std::path::Path;
 pub struct ModeStudy {
     pub mode: Dof,
     pub runs: Vec<RunSummary>,
+    /// Set when the runs are the cruciform-symmetric partner's, mapped onto this mode.
+    pub from_symmetry: Option<String>,
+}
+
+/// The 90° rotation about x that maps the body (hull + 4 fins in + configuration) onto itself
+/// takes y → z, z → −y: sway ↔ heave and yaw ↔ pitch, with the couplings' sign flipped
+/// (M_A[Sway][Yaw] = −M_A[Heave][Pitch], M_A[Yaw][Sway] = −M_A[Pitch][Heave]).
+pub fn symmetric_partner(mode: Dof) -> Option<Dof> {
+    match mode {
+        Dof::Sway => Some(Dof::Heave),
+        Dof::Heave => Some(Dof::Sway),
+        Dof::Yaw => Some(Dof::Pitch),
+        Dof::Pitch => Some(Dof::Yaw),
+        _ => None,
+    }
+}
+
+/// Image of a DOF under that rotation and the sign it picks up: e_y → e_z, e_z → −e_y, and
+/// the same for the rotation axes (pitch → yaw, yaw → −pitch). M_A is invariant, so
+/// M_A[i'][j'] = s_i s_j M_A[i][j].
+fn rotate_dof(d: Dof) -> (Dof, f64) {
+    match d {
+        Dof::Heave => (Dof::Sway, -1.0),
+        Dof::Sway => (Dof::Heave, 1.0),
+        Dof::Pitch => (Dof::Yaw, 1.0),
+        Dof::Yaw => (Dof::Pitch, -1.0),
+        other => (other, 1.0),
+    }
+}
+
+impl ModeStudy {
+    /// `partner`'s study mapped onto `mode` by the cruciform symmetry (the diagonal is the
+    /// same; a coupling M_A[i][j] maps to s_i s_j M_A[i'][j']).
+    pub fn mapped_from(partner: &ModeStudy, mode: Dof) -> ModeStudy {
+        let (_, s_col) = rotate_dof(partner.mode);
+        let runs = partner
+            .runs
+            .iter()
+            .map(|r| {
+                let mut r = r.clone();
+                r.mode = mode;
+                r.cross = r
+                    .cross
+                    .iter()
+                    .map(|(row, v, e)| {
+                        let (row2, s_row) = rotate_dof(*row);
+                        (row2, s_row * s_col * v, *e)
+                    })
+                    .collect();
+                let g = r.grid_added_mass;
+                let mut g2 = [[0.0; 6]; 6];
+                for (i, row) in g.iter().enumerate() {
+                    for (j, value) in row.iter().enumerate() {
+                        let (ri, si) = rotate_dof(Dof::ALL[i]);
+                        let (rj, sj) = rotate_dof(Dof::ALL[j]);
+                        g2[ri.index()][rj.index()] = si * sj * value;
+                    }
+                }
+                r.grid_added_mass = g2;
+                r
+            })
+            .collect();
+        ModeStudy {
+            mode,
+            runs,
+            from_symmetry: Some(format!(
+                "the {} runs, mapped by the cruciform symmetry",
+                mode_name(partner.mode)
+            )),
+        }
+    }
 }
 
 /// The value, its uncertainty and how the uncertainty was obtained.
@@ -39,7 +110,11 @@ impl ModeStudy {
                 runs.push(s);
             }
         }
-        Ok((!runs.is_empty()).then_some(Self { mode, runs }))
+        Ok((!runs.is_empty()).then_some(Self {
+            mode,
+            runs,
+            from_symmetry: None,
+        }))
     }
 
     /// The finest run.
@@ -130,10 +205,13 @@ pub fn build_file(studies: &[ModeStudy], rho: f64, provenance: &str) -> AddedMas
             value: e.value,
             uncertainty: Some(e.uncertainty),
             method: format!(
-                "free oscillation (thesis §3.2), finest grid {} (h = {:.4} m), uncertainty: {}",
+                "free oscillation (thesis §3.2), finest grid {} (h = {:.4} m), uncertainty: {}{}",
                 st.finest().level,
                 st.finest().h,
-                e.how
+                e.how,
+                st.from_symmetry
+                    .as_ref()
+                    .map_or(String::new(), |s| format!("; from {s}"))
             ),
         });
         let f = st.finest();
@@ -228,6 +306,7 @@ mod tests {
         let st = ModeStudy {
             mode: Dof::Heave,
             runs,
+            from_symmetry: None,
         };
         let e = st.estimate();
         assert!((e.observed_order.unwrap() - 2.0).abs() < 1e-9);
@@ -238,5 +317,25 @@ mod tests {
         assert_eq!(f.get(Dof::Heave, Dof::Heave).unwrap().value, 30.04);
         assert_eq!(f.get(Dof::Pitch, Dof::Heave).unwrap().value, 1.5);
         f.validate().unwrap();
+    }
+
+    #[test]
+    fn cruciform_mapping_flips_the_coupling_sign() {
+        // Measured at the coarse grid: pitch run's heave force gives +1.3267, the yaw run's
+        // sway force −1.3267 (and Prestero: Z_q̇ = −1.93, Y_ṙ = +1.93).
+        let mut r = run("coarse", 0.045, 3.7, vec![(Dof::Heave, 1.3267, 0.01)]);
+        r.mode = Dof::Pitch;
+        r.grid_added_mass[4][4] = 3.2;
+        r.grid_added_mass[2][4] = 1.05;
+        let pitch = ModeStudy {
+            mode: Dof::Pitch,
+            runs: vec![r],
+            from_symmetry: None,
+        };
+        let yaw = ModeStudy::mapped_from(&pitch, Dof::Yaw);
+        assert_eq!(yaw.runs[0].cross, vec![(Dof::Sway, -1.3267, 0.01)]);
+        assert_eq!(yaw.runs[0].grid_added_mass[5][5], 3.2);
+        assert_eq!(yaw.runs[0].grid_added_mass[1][5], -1.05);
+        assert_eq!(yaw.estimate().value, 3.7);
     }
 }
