@@ -28,7 +28,7 @@ pub use flow::Shape;
 pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
 
 /// Largest convective CFL number (peak body speed × Δt / h) a case may ask for.
-pub const MAX_CFL: f64 = 0.8;
+pub const MAX_CFL: f64 = 0.25;
 
 /// A free-oscillation case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -443,10 +443,11 @@ impl Case {
         let t_vacuum = 2.0 * PI * (mass / spring).sqrt();
         let t_expected = 2.0 * PI * ((mass + ma_exp.max(0.0)) / spring).sqrt();
         let dt = t_vacuum / self.time_step.steps_per_period;
-        // Convective CFL of the largest body speed, ω_vacuum × amplitude (the first swing is
-        // the fastest): the flow solver's convection is explicit, beyond CFL 1 it diverges
-        // within a few steps (measured: the thesis cube at T/52, CFL 3.4, at step 6).
-        let v_max = 2.0 * PI / t_vacuum * amplitude;
+        // Convective CFL of the peak body speed, ω_expected × amplitude (the first swing is
+        // the fastest): the flow solver's convection (AB2 + limited QUICK) is explicit; its
+        // `cfl_dt` asks for a local Courant number ≤ 0.25 (it diverged at 0.375). Measured here:
+        // the thesis cube at T/52 (CFL 3.4) diverged at step 6, at T/300 (0.6) at step 230.
+        let v_max = 2.0 * PI / t_expected * amplitude;
         let cfl = v_max * dt / h;
         if cfl > MAX_CFL {
             let needed = (self.time_step.steps_per_period * cfl / MAX_CFL).ceil();

@@ -12,7 +12,7 @@ const GOOD: &str = r#"Case(
     spring: Value(17280.0),
     excitation: 0.05,
     grid: (resolution: CellsPerLength(32.0), far_field: 6.2, stretch: 1.08, symmetry: (false, true, true)),
-    time_step: (steps_per_period: 52.0),
+    time_step: (steps_per_period: 56.0),
     periods: 3.0,
 )"#;
 
@@ -41,7 +41,7 @@ fn good_case_loads() {
     let s = c.resolve().unwrap();
     // T_vacuum = 2π√(120/17280) = 0.5236 s (thesis Table 3.5).
     assert!((s.t_vacuum - 2.0 * std::f64::consts::PI * (120.0f64 / 17280.0).sqrt()).abs() < 1e-12);
-    assert!((s.dt - s.t_vacuum / 52.0).abs() < 1e-15);
+    assert!((s.dt - s.t_vacuum / 56.0).abs() < 1e-15);
 }
 
 #[test]
@@ -85,7 +85,7 @@ fn excitation_larger_than_uniform_region_is_refused() {
 
 #[test]
 fn too_few_steps_per_period_is_refused() {
-    let e = refused("steps_per_period: 52.0", "steps_per_period: 12.0", "dt");
+    let e = refused("steps_per_period: 56.0", "steps_per_period: 12.0", "dt");
     assert!(
         e.contains("time_step.steps_per_period") && e.contains("too coarse"),
         "{e}"

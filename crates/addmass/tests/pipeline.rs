@@ -16,7 +16,7 @@ fn case(text_mass: &str, steps: f64) -> Case {
     mass: {text_mass},
     spring: Value(17280.0),
     excitation: 0.05,
-    grid: (resolution: CellsPerLength(32.0), far_field: 6.2, stretch: 1.08, symmetry: (false, true, true)),
+    grid: (resolution: CellsPerLength(16.0), far_field: 6.2, stretch: 1.08, symmetry: (false, true, true)),
     time_step: (steps_per_period: {steps:.1}),
     periods: 6.0,
 )"#
