@@ -47,6 +47,10 @@ enum Command {
         study: bool,
         #[arg(long)]
         rerun: bool,
+        /// Run nothing: build the file from the runs already in <out> (a mode missing a level
+        /// takes its cruciform partner's study where that one is finer).
+        #[arg(long)]
+        collect: bool,
     },
     /// Fly thesis cases 1, 2 and Prestero's pitch-up/down with Prestero's and the computed M_A.
     Trajectories {
@@ -150,12 +154,13 @@ fn added_mass(
     resolution: Level,
     study: bool,
     rerun: bool,
+    collect: bool,
 ) -> anyhow::Result<AddedMassFile> {
     let levels: Vec<Level> = Level::ALL
         .into_iter()
         .filter(|l| *l == resolution || (study && (*l as usize) < (resolution as usize)))
         .collect();
-    for level in &levels {
+    for level in levels.iter().filter(|_| !collect) {
         for mode in Dof::ALL {
             let (auto, dir) = variant(mode);
             if !rerun
@@ -177,9 +182,10 @@ fn added_mass(
         &st,
         1000.0,
         &format!(
-            "written by `remus added-mass --resolution {}{}` (levels {})",
+            "written by `remus added-mass --resolution {}{}{}` (levels {}; ρ = 1000, ν = 1e-6)",
             resolution.name(),
             if study { " --study" } else { "" },
+            if collect { " --collect" } else { "" },
             names.join(", ")
         ),
     );
@@ -289,8 +295,9 @@ fn main() -> anyhow::Result<()> {
             resolution,
             study,
             rerun,
+            collect,
         } => {
-            added_mass(&out, resolution, study, rerun)?;
+            added_mass(&out, resolution, study, rerun, collect)?;
         }
         Command::Trajectories { added_mass, img } => {
             trajectories(&out, added_mass, &img)?;
@@ -328,7 +335,7 @@ fn main() -> anyhow::Result<()> {
             for line in remus::geometry::report_lines() {
                 println!("{line}");
             }
-            let file = added_mass(&out, resolution, true, false)?;
+            let file = added_mass(&out, resolution, true, false, false)?;
             let copy = Path::new("configs/remus100-added-mass.ron");
             file.save(copy)?;
             println!(

@@ -258,8 +258,11 @@ pub fn build_file(studies: &[ModeStudy], rho: f64, provenance: &str) -> AddedMas
             value: v,
             uncertainty: Some(u),
             method: format!(
-                "in-phase cross-force of the {} run regressed on its acceleration",
-                mode_name(col)
+                "in-phase cross-force of the {} run regressed on its acceleration{}",
+                mode_name(col),
+                st.from_symmetry
+                    .as_ref()
+                    .map_or(String::new(), |s| format!("; from {s}"))
             ),
         });
     }

@@ -36,6 +36,14 @@ pub fn thesis(mode: Dof) -> Option<(f64, f64)> {
     }
 }
 
+/// The mode's name in the tables, saying when the runs are its cruciform partner's.
+fn label(st: &ModeStudy) -> String {
+    match &st.from_symmetry {
+        Some(src) => format!("{} ({src})", mode_name(st.mode)),
+        None => mode_name(st.mode).to_string(),
+    }
+}
+
 fn sname(mode: Dof) -> String {
     format!("{}_{}̇", mode.force_letter(), mode.velocity_letter())
 }
@@ -69,7 +77,7 @@ pub fn tables(
         let _ = writeln!(
             s,
             "| {} ({}) | {} | {:.4} | {:.5} | **{:.4} ± {:.4}** {} | {} | {} | {:.4} | {} | {:.4} / {:.4} |",
-            mode_name(st.mode),
+            label(st),
             sname(st.mode),
             f.mass,
             f.t_vacuum,
@@ -94,7 +102,7 @@ pub fn tables(
             let _ = writeln!(
                 s,
                 "| {} | {} | {:.4} | {} | {:.5} | {} | {:.5} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.0} |",
-                mode_name(st.mode), r.level, r.h, r.cells, r.dt, r.steps, r.t_water, r.added_mass,
+                label(st), r.level, r.h, r.cells, r.dt, r.steps, r.t_water, r.added_mass,
                 r.fit_uncertainty, r.added_mass_thesis_way, r.grid_added_mass[i][i], r.sigma, r.wall_time_s
             );
         }
