@@ -134,7 +134,13 @@ impl ModeStudy {
                     self.runs[n - 3].added_mass,
                 );
                 let r = addmass::studies::richardson(f1, f2, f3, LEVEL_RATIO);
+                // The observed order is capped at the scheme's formal 2 (Roache's advice: a
+                // higher observed order is luck of the three grids, not accuracy).
                 let (u_grid, how) = match r.observed_order {
+                    Some(p) if p > 2.0 => (
+                        1.25 * (f1 - f2).abs() / (LEVEL_RATIO.powi(2) - 1.0),
+                        format!("GCI of 3 grids (observed order {p:.2}, capped at 2)"),
+                    ),
                     Some(p) => (
                         r.gci_fine * f1.abs(),
                         format!("GCI of 3 grids (observed order {p:.2})"),

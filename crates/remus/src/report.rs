@@ -163,9 +163,10 @@ pub fn tables(
             p
         );
     }
+    // Own runs only (a symmetry-mapped study repeats its partner's wall time).
     let prod: Vec<&ModeStudy> = studies
         .iter()
-        .filter(|s| s.finest().level == "production")
+        .filter(|s| s.finest().level == "production" && s.from_symmetry.is_none())
         .collect();
     let total: f64 = prod.iter().map(|s| s.finest().wall_time_s).sum();
     let _ = writeln!(
