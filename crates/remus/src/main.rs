@@ -243,6 +243,7 @@ fn report(out: &Path, doc: &Path, comps: &[remus::trajectories::Comparison]) -> 
     let file =
         AddedMassFile::load(&out.join("added-mass.ron")).map_err(|e| anyhow::anyhow!("{e}"))?;
     let block = remus::report::tables(&st, &file, comps, &remus::geometry::report_lines());
+    remus::report::grid_study_plot(&st, Path::new("docs/img/remus-grid-study"))?;
     remus::report::write_into(doc, &block)?;
     println!("wrote the tables into {}", doc.display());
     Ok(())

@@ -196,6 +196,7 @@ pub fn tables(
             );
         }
         let _ = writeln!(s);
+        let _ = writeln!(s, "![grid study](img/remus-grid-study.png)\n");
         for c in trajectories {
             let stem = c.scenario.trim_start_matches("remus100-");
             let _ = writeln!(s, "![{}](img/remus-{stem}.png)\n", c.scenario);
@@ -215,5 +216,32 @@ pub fn write_into(doc: &Path, block: &str) -> anyhow::Result<()> {
         _ => format!("{old}\n{block}"),
     };
     casefile::write_atomic(doc, new.as_bytes())?;
+    Ok(())
+}
+
+/// Grid-study plot: each mode's oscillation value and the grid's own inviscid M_A against h
+/// (`<stem>.png` / `.svg`).
+pub fn grid_study_plot(studies: &[ModeStudy], stem: &Path) -> anyhow::Result<()> {
+    let charts: Vec<plot::Chart> = studies
+        .iter()
+        .filter(|s| s.from_symmetry.is_none())
+        .map(|st| {
+            let i = st.mode.index();
+            let osc = st.runs.iter().map(|r| (r.h * 1e3, r.added_mass)).collect();
+            let inv = st
+                .runs
+                .iter()
+                .map(|r| (r.h * 1e3, r.grid_added_mass[i][i]))
+                .collect();
+            plot::Chart::new(
+                format!("{} ({})", mode_name(st.mode), sname(st.mode)),
+                "h [mm]",
+                format!("M_A [{}]", amfile::units(st.mode, st.mode)),
+            )
+            .with(plot::Series::markers("free oscillation", osc))
+            .with(plot::Series::markers("grid's own (inviscid)", inv))
+        })
+        .collect();
+    plot::save_panels(stem, &charts, 2, (520, 380)).map_err(|e| anyhow::anyhow!("{e:?}"))?;
     Ok(())
 }
