@@ -61,6 +61,23 @@ verify:
 remus:
     cargo run --release -q -p remus -- all
 
+# REMUS pipeline check on the coarse grid only (a few minutes; not the reported numbers).
+remus-quick:
+    cargo run --release -q -p remus -- --out out/remus-quick added-mass --resolution coarse
+    cargo run --release -q -p remus -- --out out/remus-quick trajectories --img out/remus-quick/img
+
+# Thesis Tables 3.1/3.2 on the sphere.
+timestep-study:
+    cargo run --release -q -p addmass -- timestep-study configs/sphere-timestep.ron
+
+# Three resolutions, Richardson extrapolation and GCI.
+grid-study case="configs/sphere-small.ron":
+    cargo run --release -q -p addmass -- grid-study {{case}}
+
+# The grid's own added mass against resolution (no time stepping).
+grid-mass case="configs/sphere-small.ron":
+    cargo run --release -q -p addmass -- grid-mass {{case}}
+
 # --- performance -----------------------------------------------------------------------
 
 bench:
