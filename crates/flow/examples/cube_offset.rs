@@ -3,11 +3,19 @@
 //!
 //! The grid (cell size h, mirror planes y = 0 and z = 0 through the cube's centre) is fixed;
 //! the side is s = (2k + 2δ)·h, so each face lies δ cells beyond the grid plane k·h. Reference
-//! 0.638 ρ s³ (translation normal to a face). Also a plane slab (a cuboid reaching the far
-//! boundary in y and z, moving along x): in 1-D the discrete added mass of a wall is the
-//! fluid mass between the wall and the Dirichlet boundary, exact for any wall offset.
+//! 0.638 ρ s³ (translation normal to a face). First a 1-D wall check (one row of cells, mirror
+//! sides, p = 0 at the far end): the discrete added mass of a plane wall moving normal to
+//! itself is the fluid mass behind it, exact to rounding for any offset.
 //!
 //! cargo run --release -p flow --example cube_offset -- 12 16
+//! Diagnostics (2-D, seconds): `-- 12 24 2d` square cylinder table; `-- 12 24 scan` error vs
+//! δ in steps of 0.05 (grows about linearly from δ = 0, jumps back at δ = 1); `-- 12 round`
+//! square with corners rounded to 2h; `-- dump 0.5` apertures, dual distances and g around
+//! the corner; env CUBE_OFFSET_GEOMETRIC_DELTA=1 replaces the dual distance by the centre
+//! distance (identical at δ = 0.5, where every δ_f is h already).
+//! Finding: the bias comes from the edges (2-D corners), not from the faces; at δ = 0.5 the
+//! 2-D offset error converges at order ≈ 4/3 (−2.9/−1.5/−0.69/−0.31 % against the aligned
+//! square at 12/24/48/96 cells per side), the order of the r^(2/3) edge singularity.
 use flow::grid::{Grid, Side, PAD};
 use flow::mask::{Geometry, Mask};
 use flow::poisson::Poisson;
