@@ -42,7 +42,7 @@ pub fn flow_config(case: &Case, setup: &Setup) -> FlowConfig {
 }
 
 /// One free DOF on its spring; only the fluid force along it moves the body (thesis §3.2.3).
-fn free_body(setup: &Setup) -> FreeBody {
+pub fn free_body(setup: &Setup) -> FreeBody {
     let dof = setup.mode.index();
     let mut free = [false; 6];
     free[dof] = true;

@@ -4,7 +4,7 @@ use crate::convection::Frame;
 use crate::flow::Flow;
 use crate::grid::{Grid, PAD};
 use crate::mask::{face_centre, Geometry, Mask};
-use crate::poisson::Poisson;
+use crate::poisson::{Poisson, SolveStats};
 use crate::{
     coupling, projection, BodyState, FlowConfig, FlowError, FreeBody, Shape, StepInfo, Turbulence,
     Wall,
@@ -288,6 +288,15 @@ impl Simulation {
             &v_new,
             &mut self.flow.ustar,
         );
+        let stats = self.solve_pressure(dt, &v_new)?;
+        self.p_full.copy_from_slice(&self.p_solve);
+        let f_p = self.pressure_force_of(&self.p_full);
+        self.force_pressure = f_p;
+        self.finish_step(dt, v_new, add6(&f_p, &f_visc), stats.iterations)
+    }
+
+    /// Solve L p = (ρ/Δt)(D_β u* + q(v_body)) into `p_solve`, warm-started from the last step.
+    fn solve_pressure(&mut self, dt: f64, v_body: &[f64; 6]) -> Result<SolveStats, FlowError> {
         let scale = self.flow.rho / dt;
         projection::divergence(
             &self.flow.grid,
@@ -296,17 +305,13 @@ impl Simulation {
             scale,
             &mut self.rhs_p,
         );
-        projection::add_body_flux(&self.flow.mask, &v_new, scale, &mut self.rhs_p);
-        let stats = self.poisson.solve(
+        projection::add_body_flux(&self.flow.mask, v_body, scale, &mut self.rhs_p);
+        Ok(self.poisson.solve(
             &self.rhs_p,
             &mut self.p_solve,
             POISSON_TOL,
             POISSON_MAX_ITER,
-        )?;
-        self.p_full.copy_from_slice(&self.p_solve);
-        let f_p = self.pressure_force_of(&self.p_full);
-        self.force_pressure = f_p;
-        self.finish_step(dt, v_new, add6(&f_p, &f_visc), stats.iterations)
+        )?)
     }
 
     /// Advance with the DOFs marked free moving under fluid force, springs and external load;
@@ -346,20 +351,7 @@ impl Simulation {
         let f_visc = self.viscous_force(&v_n);
         Flow::set_rigid(&self.flow.mask, self.cfg.pivot, &v_n, &mut self.flow.ustar);
         let scale = self.flow.rho / dt;
-        projection::divergence(
-            &self.flow.grid,
-            &self.flow.mask,
-            &self.flow.ustar,
-            scale,
-            &mut self.rhs_p,
-        );
-        projection::add_body_flux(&self.flow.mask, &v_fixed, scale, &mut self.rhs_p);
-        let stats = self.poisson.solve(
-            &self.rhs_p,
-            &mut self.p_solve,
-            POISSON_TOL,
-            POISSON_MAX_ITER,
-        )?;
+        let stats = self.solve_pressure(dt, &v_fixed)?;
         let f0 = add6(&self.pressure_force_of(&self.p_solve), &f_visc);
         // K_ij = (ρ/Δt) · S_i Σ_c g_{c,i} (L⁻¹ g_j)_c.
         let mut k_fluid = [[0.0; 6]; 6];

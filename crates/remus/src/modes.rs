@@ -8,10 +8,11 @@
 //! oscillate` computes them.
 
 use addmass::case::{Case, GridCase, Resolution, Setup};
+use addmass::cfd::free_body;
 use addmass::oscillate::{History, Sample};
 use addmass::results::Analysis;
 use amfile::Dof;
-use flow::{FreeBody, Simulation};
+use flow::Simulation;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -184,29 +185,6 @@ pub struct ModeRun {
     pub wall_time_s: f64,
     /// The grid's own M_A (−ρ gᵀL⁻¹g), columns the mirror planes allow.
     pub grid_added_mass: [[f64; 6]; 6],
-}
-
-/// One DOF free on its spring, as `addmass`'s CFD adapter sets it up (only the fluid force
-/// along the DOF moves the body, thesis §3.2.3).
-fn free_body(setup: &Setup) -> FreeBody {
-    let dof = setup.mode.index();
-    let mut free = [false; 6];
-    free[dof] = true;
-    let mut mass = [[0.0; 6]; 6];
-    for (i, row) in mass.iter_mut().enumerate() {
-        row[i] = setup.mass;
-    }
-    let mut stiffness = [0.0; 6];
-    stiffness[dof] = setup.spring;
-    let mut equilibrium = [0.0; 6];
-    equilibrium[dof] = setup.equilibrium;
-    FreeBody {
-        free,
-        mass,
-        stiffness,
-        equilibrium,
-        external: [0.0; 6],
-    }
 }
 
 /// Run a mode: stream out_dir/history.csv (t, q, v, six force components), analyse the period
