@@ -216,8 +216,6 @@ impl Flow {
         for d in 0..3 {
             let hi = PAD + g.n[2] + usize::from(d == 2);
             let (u, rhs, prev) = (&self.u[d], &self.rhs[d], &self.rhs_prev[d]);
-            let sym = g.side[d];
-            let nd = g.n[d];
             par::for_planes(&mut self.ustar[d], plane, PAD..hi, |kp, out| {
                 let base = kp * plane;
                 let mut hi_ij = [PAD + g.n[0], PAD + g.n[1]];
@@ -228,9 +226,7 @@ impl Flow {
                     for ip in PAD..hi_ij[0] {
                         let idx = g.at(ip, jp, kp);
                         let pd = [ip, jp, kp][d];
-                        let on_sym = (pd == PAD && sym[0] == Side::Symmetry)
-                            || (pd == PAD + nd && sym[1] == Side::Symmetry);
-                        out[idx - base] = if on_sym {
+                        out[idx - base] = if g.on_symmetry_face(d, pd) {
                             0.0
                         } else {
                             u[idx] + dt * (c_new * rhs[idx] - c_old * prev[idx])

@@ -200,6 +200,23 @@ impl Grid {
 
     /// Padded index of Poisson cell c and back: cell (i,j,k) ↔ padded (i+PAD, …).
     #[inline(always)]
+    /// Exclusive upper padded index per axis of the faces normal to `d` (one more face than
+    /// cells along `d`).
+    pub fn face_end(&self, d: usize) -> [usize; 3] {
+        [
+            PAD + self.n[0] + usize::from(d == 0),
+            PAD + self.n[1] + usize::from(d == 1),
+            PAD + self.n[2] + usize::from(d == 2),
+        ]
+    }
+
+    /// Whether the face normal to `d` at padded index `pd` along `d` lies on a mirror plane
+    /// (its normal velocity is zero there).
+    pub fn on_symmetry_face(&self, d: usize, pd: usize) -> bool {
+        (pd == PAD && self.side[d][0] == Side::Symmetry)
+            || (pd == PAD + self.n[d] && self.side[d][1] == Side::Symmetry)
+    }
+
     pub fn cell_index(&self, i: usize, j: usize, k: usize) -> usize {
         self.at(i + PAD, j + PAD, k + PAD)
     }

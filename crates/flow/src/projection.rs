@@ -8,7 +8,7 @@
 //! so that D_β G = L is exactly the Poisson operator of poisson/ (same β, areas, distances,
 //! Dirichlet p = 0 half a cell beyond the far-field face).
 
-use crate::grid::{Grid, Side, PAD};
+use crate::grid::{Grid, PAD};
 use crate::mask::Mask;
 use crate::par;
 
@@ -73,8 +73,6 @@ pub fn correct(
         let sd = g.stride[d];
         let hi = PAD + g.n[2] + usize::from(d == 2);
         let (us, beta, inv_dist) = (&ustar[d], &mask.beta[d], &mask.inv_dist[d]);
-        let side = g.side[d];
-        let nd = g.n[d];
         par::for_planes(&mut u[d], plane, PAD..hi, |kp, o| {
             let base = kp * plane;
             let mut hi_ij = [PAD + g.n[0], PAD + g.n[1]];
@@ -85,9 +83,7 @@ pub fn correct(
                 for ip in PAD..hi_ij[0] {
                     let idx = g.at(ip, jp, kp);
                     let pd = [ip, jp, kp][d];
-                    let on_sym = (pd == PAD && side[0] == Side::Symmetry)
-                        || (pd == PAD + nd && side[1] == Side::Symmetry);
-                    o[idx - base] = if on_sym {
+                    o[idx - base] = if g.on_symmetry_face(d, pd) {
                         0.0
                     } else if beta[idx] > 0.0 {
                         us[idx] - dt_over_rho * (p[idx] - p[idx - sd]) * inv_dist[idx]

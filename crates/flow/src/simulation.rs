@@ -456,11 +456,7 @@ impl Simulation {
         let (m, at) = crate::par::max_planes(&mut self.partials, PAD..PAD + g.n[2] + 1, |kp| {
             let mut best = (f64::NEG_INFINITY, 0);
             for d in 0..3 {
-                let hi = [
-                    PAD + g.n[0] + usize::from(d == 0),
-                    PAD + g.n[1] + usize::from(d == 1),
-                    PAD + g.n[2] + usize::from(d == 2),
-                ];
+                let hi = g.face_end(d);
                 if kp >= hi[2] {
                     continue;
                 }
@@ -685,11 +681,7 @@ fn add6(a: &[f64; 6], b: &[f64; 6]) -> [f64; 6] {
 fn plane_max_rate(g: &Grid, u: &[Vec<f64>; 3], frame: &Frame, kp: usize) -> (f64, usize) {
     let mut best = (0.0, 0);
     for d in 0..3 {
-        let hi = [
-            PAD + g.n[0] + usize::from(d == 0),
-            PAD + g.n[1] + usize::from(d == 1),
-            PAD + g.n[2] + usize::from(d == 2),
-        ];
+        let hi = g.face_end(d);
         if kp >= hi[2] {
             continue;
         }
