@@ -3,7 +3,7 @@
 use amfile::{AddedMassFile, Dof};
 use clap::{Parser, Subcommand};
 use remus::matrix::{self, ModeStudy};
-use remus::modes::{self, Level};
+use remus::modes::{self, Level, Physics};
 use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
@@ -35,6 +35,13 @@ enum Command {
         /// Use the `mass: Auto` variants (configs/remus-<mode>-auto.ron).
         #[arg(long)]
         auto: bool,
+        /// Viscous (the case file: ν = 1e-6, no-slip) or inviscid (ν = 0, free slip).
+        #[arg(long, value_enum, default_value = "viscous")]
+        physics: Physics,
+        /// Time step as steps per vacuum period (a Δt study: the run goes to
+        /// <out>/<level>/<mode>[-inviscid]-spp<N>/ and is not part of the grid study).
+        #[arg(long)]
+        steps_per_period: Option<f64>,
     },
     /// All six modes at a resolution (and the coarser ones with --study), then one added-mass
     /// file (diagonal with uncertainties, couplings) at <out>/added-mass.ron. Runs whose
@@ -51,6 +58,9 @@ enum Command {
         /// takes its cruciform partner's study where that one is finer).
         #[arg(long)]
         collect: bool,
+        /// The flow of the runs the file is made from.
+        #[arg(long, value_enum, default_value = "inviscid")]
+        physics: Physics,
     },
     /// Fly thesis cases 1, 2 and Prestero's pitch-up/down with Prestero's and the computed M_A.
     Trajectories {
@@ -66,34 +76,52 @@ enum Command {
     GridAddedMass {
         #[arg(long, value_enum, default_value = "production")]
         level: Level,
+        /// Any resolution instead of a level (cells per body length, 1.443 m): the potential
+        /// flow's grid convergence beyond what the oscillation runs can afford.
+        #[arg(long)]
+        cells_per_length: Option<f64>,
         #[arg(long, default_value = "heave")]
         mode: String,
+        /// Only the body with fins (skip the bare hull).
+        #[arg(long)]
+        fins_only: bool,
     },
     /// Write the docs/remus.md tables from the results in <out>.
     Report {
         #[arg(long, default_value = "docs/remus.md")]
         doc: PathBuf,
+        /// The flow of the runs <out>/added-mass.ron was made from.
+        #[arg(long, value_enum, default_value = "inviscid")]
+        physics: Physics,
     },
     /// Everything: geometry, added mass with the grid study at production, the committed copy
     /// configs/remus100-added-mass.ron, trajectories, docs/remus.md.
     All {
         #[arg(long, value_enum, default_value = "production")]
         resolution: Level,
+        /// The flow of the runs the added-mass file is made from (the other one's runs, if
+        /// present in <out>, are reported beside it).
+        #[arg(long, value_enum, default_value = "inviscid")]
+        physics: Physics,
     },
 }
 
 /// The case-file variant and output folder of a mode: roll uses the `mass: Auto` variant
 /// (I = 0.1 kg·m²): with the thesis's I = 30.5 kg·m² the sensitivity 2(I + I_a)/I_a of
 /// K_ṗ ≈ 0.07 kg·m² to the period is ≈ 900.
-fn variant(mode: Dof) -> (bool, String) {
+fn variant(mode: Dof, physics: Physics) -> (bool, String) {
     let auto = mode == Dof::Roll;
-    (
-        auto,
-        format!(
-            "{}{}",
-            modes::mode_name(mode),
-            if auto { "-auto" } else { "" }
-        ),
+    (auto, run_dir_name(mode, auto, physics, None))
+}
+
+/// `<mode>[-auto][-inviscid][-spp<N>]`
+fn run_dir_name(mode: Dof, auto: bool, physics: Physics, spp: Option<f64>) -> String {
+    format!(
+        "{}{}{}{}",
+        modes::mode_name(mode),
+        if auto { "-auto" } else { "" },
+        physics.suffix(),
+        spp.map_or(String::new(), |n| format!("-spp{n}"))
     )
 }
 
@@ -106,10 +134,18 @@ fn parse_mode(s: &str) -> anyhow::Result<Dof> {
         })
 }
 
-fn run_one(out: &Path, mode: Dof, auto: bool, dir: &str, level: Level) -> anyhow::Result<()> {
+fn run_one(
+    out: &Path,
+    mode: Dof,
+    auto: bool,
+    physics: Physics,
+    spp: Option<f64>,
+    level: Level,
+) -> anyhow::Result<()> {
+    let dir = run_dir_name(mode, auto, physics, spp);
     let path = modes::config_path(Path::new("."), mode, auto);
-    let (case, setup) = modes::load_case(&path, level)?;
-    let run_dir = out.join(level.name()).join(dir);
+    let (case, setup) = modes::load_case(&path, level.cells_per_length(), physics, spp)?;
+    let run_dir = out.join(level.name()).join(&dir);
     let run = modes::run_mode(&case, &setup, level, &run_dir, &mut |s| eprintln!("{s}"))?;
     let s = run.summary();
     let i = mode.index();
@@ -124,10 +160,10 @@ fn run_one(out: &Path, mode: Dof, auto: bool, dir: &str, level: Level) -> anyhow
 /// The studies of all modes found in `out`. A mode whose finest grid is coarser than its
 /// cruciform partner's (sway ↔ heave, yaw ↔ pitch) takes the partner's study, mapped, and
 /// says so; its own runs still show the symmetry holds (docs/remus.md).
-fn studies(out: &Path) -> anyhow::Result<Vec<ModeStudy>> {
+fn studies(out: &Path, physics: Physics) -> anyhow::Result<Vec<ModeStudy>> {
     let mut own = Vec::new();
     for mode in Dof::ALL {
-        let (_, dir) = variant(mode);
+        let (_, dir) = variant(mode, physics);
         own.push((mode, ModeStudy::load(out, mode, &dir)?));
     }
     let level_of = |s: &Option<ModeStudy>| s.as_ref().map(|s| s.runs.len());
@@ -155,6 +191,7 @@ fn added_mass(
     study: bool,
     rerun: bool,
     collect: bool,
+    physics: Physics,
 ) -> anyhow::Result<AddedMassFile> {
     let levels: Vec<Level> = Level::ALL
         .into_iter()
@@ -162,7 +199,7 @@ fn added_mass(
         .collect();
     for level in levels.iter().filter(|_| !collect) {
         for mode in Dof::ALL {
-            let (auto, dir) = variant(mode);
+            let (auto, dir) = variant(mode, physics);
             if !rerun
                 && out
                     .join(level.name())
@@ -173,20 +210,31 @@ fn added_mass(
                 eprintln!("reusing {}/{}/{dir}", out.display(), level.name());
                 continue;
             }
-            run_one(out, mode, auto, &dir, *level)?;
+            run_one(out, mode, auto, physics, None, *level)?;
         }
     }
-    let st = studies(out)?;
-    let names: Vec<&str> = levels.iter().map(|l| l.name()).collect();
+    let st = studies(out, physics)?;
+    // The levels the file is made from: every level found in <out>, which may be more than
+    // this call ran (an earlier `run --level fine`, say).
+    let names: Vec<&str> = Level::ALL
+        .iter()
+        .map(|l| l.name())
+        .filter(|n| st.iter().any(|s| s.runs.iter().any(|r| r.level == *n)))
+        .collect();
     let file = matrix::build_file(
         &st,
         1000.0,
         &format!(
-            "written by `remus added-mass --resolution {}{}{}` (levels {}; ρ = 1000, ν = 1e-6)",
+            "written by `remus added-mass --resolution {}{}{} --physics {}` (levels {}; ρ = 1000, {})",
             resolution.name(),
             if study { " --study" } else { "" },
             if collect { " --collect" } else { "" },
-            names.join(", ")
+            physics.name(),
+            names.join(", "),
+            match physics {
+                Physics::Viscous => "ν = 1e-6, no-slip",
+                Physics::Inviscid => "ν = 0, free slip",
+            }
         ),
     );
     let path = out.join("added-mass.ron");
@@ -238,12 +286,53 @@ fn trajectories(
     Ok(comps)
 }
 
-fn report(out: &Path, doc: &Path, comps: &[remus::trajectories::Comparison]) -> anyhow::Result<()> {
-    let st = studies(out)?;
+/// The Δt-study runs (`run --steps-per-period`): folders `<mode>…-spp<N>` at every level,
+/// with the folder name.
+fn dt_runs(out: &Path) -> anyhow::Result<Vec<(String, modes::RunSummary)>> {
+    let mut v = Vec::new();
+    for lv in Level::ALL {
+        let Ok(rd) = std::fs::read_dir(out.join(lv.name())) else {
+            continue;
+        };
+        let mut dirs: Vec<_> = rd.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+        dirs.sort();
+        for d in dirs {
+            let name = d.file_name().map(|n| n.to_string_lossy().to_string());
+            let summary = d.join("summary.ron");
+            if let Some(name) = name.filter(|n| n.contains("-spp") && summary.exists()) {
+                let s: modes::RunSummary =
+                    casefile::load(&summary).map_err(|e| anyhow::anyhow!("{e}"))?;
+                v.push((format!("{}/{name}", lv.name()), s));
+            }
+        }
+    }
+    Ok(v)
+}
+
+fn report(
+    out: &Path,
+    doc: &Path,
+    physics: Physics,
+    comps: &[remus::trajectories::Comparison],
+) -> anyhow::Result<()> {
+    let other_physics = match physics {
+        Physics::Viscous => Physics::Inviscid,
+        Physics::Inviscid => Physics::Viscous,
+    };
+    let sets = [
+        (physics, studies(out, physics)?),
+        (other_physics, studies(out, other_physics)?),
+    ];
     let file =
         AddedMassFile::load(&out.join("added-mass.ron")).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let block = remus::report::tables(&st, &file, comps, &remus::geometry::report_lines());
-    remus::report::grid_study_plot(&st, Path::new("docs/img/remus-grid-study"))?;
+    let block = remus::report::tables(
+        &sets,
+        &dt_runs(out)?,
+        &file,
+        comps,
+        &remus::geometry::report_lines(),
+    );
+    remus::report::grid_study_plot(&sets, Path::new("docs/img/remus-grid-study"))?;
     remus::report::write_into(doc, &block)?;
     println!("wrote the tables into {}", doc.display());
     Ok(())
@@ -273,7 +362,13 @@ fn main() -> anyhow::Result<()> {
                 }
             }
         }
-        Command::Run { level, mode, auto } => {
+        Command::Run {
+            level,
+            mode,
+            auto,
+            physics,
+            steps_per_period,
+        } => {
             let modes_list: Vec<Dof> = if mode.is_empty() {
                 Dof::ALL.to_vec()
             } else {
@@ -283,12 +378,7 @@ fn main() -> anyhow::Result<()> {
             };
             for lv in &level {
                 for m in &modes_list {
-                    let dir = format!(
-                        "{}{}",
-                        modes::mode_name(*m),
-                        if auto { "-auto" } else { "" }
-                    );
-                    run_one(&out, *m, auto, &dir, *lv)?;
+                    run_one(&out, *m, auto, physics, steps_per_period, *lv)?;
                 }
             }
         }
@@ -297,17 +387,30 @@ fn main() -> anyhow::Result<()> {
             study,
             rerun,
             collect,
+            physics,
         } => {
-            added_mass(&out, resolution, study, rerun, collect)?;
+            added_mass(&out, resolution, study, rerun, collect, physics)?;
         }
         Command::Trajectories { added_mass, img } => {
             trajectories(&out, added_mass, &img)?;
         }
-        Command::GridAddedMass { level, mode } => {
+        Command::GridAddedMass {
+            level,
+            cells_per_length,
+            mode,
+            fins_only,
+        } => {
             let m = parse_mode(&mode)?;
-            for fins in [true, false] {
-                let (mut case, _) =
-                    modes::load_case(&modes::config_path(Path::new("."), m, false), level)?;
+            let cpl = cells_per_length.unwrap_or(level.cells_per_length());
+            for fins in [true, false].into_iter().filter(|f| *f || !fins_only) {
+                // Inviscid: the grid's own M_A does not depend on the fluid, but the case's
+                // CFL check does on the step, which this solve does not take.
+                let (mut case, _) = modes::load_case(
+                    &modes::config_path(Path::new("."), m, false),
+                    cpl,
+                    Physics::Inviscid,
+                    None,
+                )?;
                 case.body = flow::Shape::remus100(fins);
                 let setup = case.resolve().map_err(|e| anyhow::anyhow!("{e}"))?;
                 let t0 = std::time::Instant::now();
@@ -316,9 +419,9 @@ fn main() -> anyhow::Result<()> {
                 let ma = sim.added_mass().map_err(|e| anyhow::anyhow!("{e}"))?;
                 let i = m.index();
                 println!(
-                    "{} {} {}: {} cells, h = {:.4} m: grid's own M_A[{m:?}][{m:?}] = {:.4}; column: {:?} ({:.0} s)",
+                    "{} {:.2} cells/L {}: {} cells, h = {:.4} m: grid's own M_A[{m:?}][{m:?}] = {:.4}; column: {:?} ({:.0} s)",
                     modes::mode_name(m),
-                    level.name(),
+                    cpl,
                     if fins { "hull + fins" } else { "hull only" },
                     sim.cells(),
                     setup.grid.h,
@@ -328,15 +431,18 @@ fn main() -> anyhow::Result<()> {
                 );
             }
         }
-        Command::Report { doc } => {
+        Command::Report { doc, physics } => {
             let comps = trajectories(&out, None, Path::new("docs/img"))?;
-            report(&out, &doc, &comps)?;
+            report(&out, &doc, physics, &comps)?;
         }
-        Command::All { resolution } => {
+        Command::All {
+            resolution,
+            physics,
+        } => {
             for line in remus::geometry::report_lines() {
                 println!("{line}");
             }
-            let file = added_mass(&out, resolution, true, false, false)?;
+            let file = added_mass(&out, resolution, true, false, false, physics)?;
             let copy = Path::new("configs/remus100-added-mass.ron");
             file.save(copy)?;
             println!(
@@ -344,7 +450,7 @@ fn main() -> anyhow::Result<()> {
                 copy.display()
             );
             let comps = trajectories(&out, None, Path::new("docs/img"))?;
-            report(&out, Path::new("docs/remus.md"), &comps)?;
+            report(&out, Path::new("docs/remus.md"), physics, &comps)?;
         }
     }
     Ok(())

@@ -28,10 +28,13 @@ pub enum Level {
     Medium,
     /// 64 cells/L: h = 22.5 mm (8.5 cells across the diameter).
     Production,
+    /// 90.5 cells/L: h = 15.9 mm (12 cells across the diameter): the grid study's finest
+    /// level, beyond the production grid that the 30-minute aim is stated for.
+    Fine,
 }
 
 impl Level {
-    pub const ALL: [Level; 3] = [Level::Coarse, Level::Medium, Level::Production];
+    pub const ALL: [Level; 4] = [Level::Coarse, Level::Medium, Level::Production, Level::Fine];
 
     /// Cells across the body's length.
     pub fn cells_per_length(self) -> f64 {
@@ -39,6 +42,7 @@ impl Level {
             Level::Coarse => 32.0,
             Level::Medium => 32.0 * std::f64::consts::SQRT_2,
             Level::Production => 64.0,
+            Level::Fine => 64.0 * std::f64::consts::SQRT_2,
         }
     }
 
@@ -47,6 +51,44 @@ impl Level {
             Level::Coarse => "coarse",
             Level::Medium => "medium",
             Level::Production => "production",
+            Level::Fine => "fine",
+        }
+    }
+}
+
+/// Which flow the oscillation runs in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Physics {
+    /// The case file as written: the thesis's water (ν = 1e-6), laminar, no-slip wall.
+    Viscous,
+    /// The potential-flow limit: ν = 0 and a free-slip wall. The grid's added mass then has no
+    /// wall-layer bias (the no-slip wall on these grids reads as a layer of fluid dragged with
+    /// the body: +5.5 % on a sphere at 16 cells/D, docs/validation.md), and it is the quantity
+    /// the slender-body values (Prestero) and the equations of motion mean.
+    Inviscid,
+}
+
+impl Physics {
+    pub fn name(self) -> &'static str {
+        match self {
+            Physics::Viscous => "viscous",
+            Physics::Inviscid => "inviscid",
+        }
+    }
+
+    /// Suffix of the run folders (`heave`, `heave-inviscid`).
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Physics::Viscous => "",
+            Physics::Inviscid => "-inviscid",
+        }
+    }
+
+    /// Set the case's fluid and wall to this physics.
+    pub fn apply(self, case: &mut Case) {
+        if self == Physics::Inviscid {
+            case.fluid.nu = 0.0;
+            case.wall = addmass::case::WallCase::FreeSlip;
         }
     }
 }
@@ -135,8 +177,16 @@ pub fn thesis_case(mode: Dof, auto: bool) -> Case {
         // and the cells along the boundary are still the uniform h: at T/52 that is a Courant
         // number of 1.1 on the production grid (pitch diverged there at step 81). T/104.8 is
         // the thesis's own step (π/52 non-dimensional, Table 3.1 case 3) and halves it.
+        // Surge: the added mass is 5 % of m, so the peak speed is e_i·2π/T_vacuum ≈ 0.6 m/s and
+        // T/52 gives a convective CFL of 0.27 on the production grid, over addmass's limit
+        // 0.25; it takes the rotations' T/104.8. Sway and heave (T ≈ 1.45 T_vacuum) hold at
+        // T/52 (0.19).
         time_step: TimeStep {
-            steps_per_period: if mode.is_angular() { 104.8 } else { 52.0 },
+            steps_per_period: if mode.is_angular() || mode == Dof::Surge {
+                104.8
+            } else {
+                52.0
+            },
         },
         periods: 3.0,
         turbulence: TurbulenceCase::Laminar,
@@ -153,14 +203,42 @@ pub fn config_path(root: &Path, mode: Dof, auto: bool) -> PathBuf {
     ))
 }
 
-/// Load a mode's case file and set its grid to `level`.
-pub fn load_case(path: &Path, level: Level) -> anyhow::Result<(Case, Setup)> {
-    let (mut case, _) = Case::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
-    case.grid.resolution = Resolution::CellsPerLength(level.cells_per_length());
-    let setup = case
-        .resolve()
-        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    Ok((case, setup))
+/// Load a mode's case file and set its grid to `cells_per_length` and its flow to `physics`.
+/// `steps_per_period`: the time step to use (a Δt study); `None` keeps the file's and, where
+/// a finer grid makes that break the convective CFL limit (`addmass::case::MAX_CFL`), doubles
+/// it until it holds (the step then depends on the level; the Δt study in docs/remus.md
+/// measures what that changes).
+pub fn load_case(
+    path: &Path,
+    cells_per_length: f64,
+    physics: Physics,
+    steps_per_period: Option<f64>,
+) -> anyhow::Result<(Case, Setup)> {
+    // Parse only (file:line:col errors); the checks run below, on the case as modified.
+    let mut case: Case = casefile::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+    if case.name.is_none() {
+        case.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+    }
+    case.grid.resolution = Resolution::CellsPerLength(cells_per_length);
+    physics.apply(&mut case);
+    if let Some(n) = steps_per_period {
+        case.time_step.steps_per_period = n;
+    }
+    let mut doublings = 0;
+    loop {
+        match case.resolve() {
+            Ok(setup) => return Ok((case, setup)),
+            Err(e)
+                if steps_per_period.is_none()
+                    && e.field == "time_step.steps_per_period"
+                    && doublings < 3 =>
+            {
+                case.time_step.steps_per_period *= 2.0;
+                doublings += 1;
+            }
+            Err(e) => return Err(anyhow::anyhow!("{}: {e}", path.display())),
+        }
+    }
 }
 
 /// One step's record: the oscillating DOF's state and the whole fluid force.

@@ -2,7 +2,7 @@
 //! `<!-- remus:begin -->` and `<!-- remus:end -->`; the text around them is kept).
 
 use crate::matrix::{ModeStudy, COUPLINGS};
-use crate::modes::mode_name;
+use crate::modes::{mode_name, Physics, RunSummary};
 use crate::trajectories::Comparison;
 use amfile::{AddedMassFile, Dof};
 use std::fmt::Write;
@@ -48,13 +48,19 @@ fn sname(mode: Dof) -> String {
     format!("{}_{}̇", mode.force_letter(), mode.velocity_letter())
 }
 
-/// The tables (markdown).
+/// The tables (markdown). `sets[0]` holds the studies the added-mass `file` was made from;
+/// `sets[1]`, the other physics' (reported beside it); `dt`: the Δt-study runs with their
+/// folder names.
 pub fn tables(
-    studies: &[ModeStudy],
+    sets: &[(Physics, Vec<ModeStudy>)],
+    dt: &[(String, RunSummary)],
     file: &AddedMassFile,
     trajectories: &[Comparison],
     geometry: &[String],
 ) -> String {
+    let (physics, studies) = (&sets[0].0, &sets[0].1);
+    let other = sets.get(1).filter(|(_, st)| !st.is_empty());
+    let other_of = |mode: Dof| other.and_then(|(_, st)| st.iter().find(|s| s.mode == mode));
     let mut s = String::new();
     let _ = writeln!(s, "{BEGIN}\n");
     let _ = writeln!(s, "### Geometry (`remus geometry`)\n");
@@ -63,10 +69,16 @@ pub fn tables(
     }
     let _ = writeln!(
         s,
-        "\n### Added mass, diagonal (ρ = 1000 kg/m³; Prestero's at 1030 and rescaled)\n"
+        "\n### Added mass, diagonal (ρ = 1000 kg/m³; Prestero's at 1030 and rescaled)\n\nThe file's values come from the {} oscillation runs{}.\n",
+        physics.name(),
+        other.map_or(String::new(), |(p, _)| format!(
+            "; the {} runs' finest value is beside them",
+            p.name()
+        ))
     );
-    let _ = writeln!(s, "| mode | virtual m or I | T vacuum [s] | T water [s] | computed (finest grid) | uncertainty source | Richardson extrapolated | grid's own −ρgᵀL⁻¹g | thesis T [s] / value | Prestero (ρ=1030) / at ρ=1000 |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    let other_name = other.map_or("other", |(p, _)| p.name());
+    let _ = writeln!(s, "| mode | virtual m or I | T vacuum [s] | T water [s] | computed (finest grid) | uncertainty source | Richardson extrapolated | grid's own −ρgᵀL⁻¹g | {other_name} oscillation (finest grid) | thesis T [s] / value | Prestero (ρ=1030) / at ρ=1000 |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     for st in studies {
         let e = st.estimate();
         let f = st.finest();
@@ -74,9 +86,12 @@ pub fn tables(
         let th = thesis(st.mode).map_or("not obtained".to_string(), |(t, v)| {
             format!("{t:.4} / {v:.3}")
         });
+        let o = other_of(st.mode).map_or("—".to_string(), |o| {
+            format!("{:.4} ({})", o.finest().added_mass, o.finest().level)
+        });
         let _ = writeln!(
             s,
-            "| {} ({}) | {} | {:.4} | {:.5} | **{:.4} ± {:.4}** {} | {} | {} | {:.4} | {} | {:.4} / {:.4} |",
+            "| {} ({}) | {} | {:.4} | {:.5} | **{:.4} ± {:.4}** {} | {} | {} | {:.4} | {} | {} | {:.4} / {:.4} |",
             label(st),
             sname(st.mode),
             f.mass,
@@ -88,22 +103,48 @@ pub fn tables(
             e.how,
             e.extrapolated.map_or("—".into(), |x| format!("{x:.4}")),
             f.grid_added_mass[i][i],
+            o,
             th,
             prestero(st.mode),
             prestero(st.mode) * 1000.0 / 1030.0
         );
     }
     let _ = writeln!(s, "\n### Grid study, every run\n");
-    let _ = writeln!(s, "| mode | level | h [m] | cells | Δt [s] | steps | T water [s] | m_a (oscillation) | fit ± | m_a thesis way k/ω_d²−m | grid's own | σ [1/s] | wall [s] |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for st in studies {
-        for r in &st.runs {
-            let i = st.mode.index();
+    let _ = writeln!(s, "| mode | flow | level | h [m] | cells | Δt [s] | steps | T water [s] | m_a (oscillation) | fit ± | m_a thesis way k/ω_d²−m | grid's own | σ [1/s] | wall [s] |");
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for (ph, sts) in sets {
+        for st in sts {
+            for r in &st.runs {
+                let i = st.mode.index();
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | {:.4} | {} | {:.5} | {} | {:.5} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.0} |",
+                    label(st), ph.name(), r.level, r.h, r.cells, r.dt, r.steps, r.t_water, r.added_mass,
+                    r.fit_uncertainty, r.added_mass_thesis_way, r.grid_added_mass[i][i], r.sigma, r.wall_time_s
+                );
+            }
+        }
+    }
+    if !dt.is_empty() {
+        let _ = writeln!(s, "\n### Time-step study\n");
+        let _ = writeln!(s, "| run | h [m] | Δt [s] | T_vacuum/Δt | steps | T water [s] | m_a (phase-corrected) | m_a thesis way k/ω_d²−m | σ [1/s] |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        for (name, r) in dt {
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.4} | {} | {:.5} | {} | {:.5} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.0} |",
-                label(st), r.level, r.h, r.cells, r.dt, r.steps, r.t_water, r.added_mass,
-                r.fit_uncertainty, r.added_mass_thesis_way, r.grid_added_mass[i][i], r.sigma, r.wall_time_s
+                "| {} | {:.4} | {:.5} | {:.1} | {} | {:.5} | {:.4} | {:.4} | {:.4} |",
+                name,
+                r.h,
+                r.dt,
+                r.t_vacuum / r.dt,
+                r.steps,
+                r.t_water,
+                r.added_mass,
+                r.added_mass_thesis_way,
+                r.sigma
             );
         }
     }
@@ -111,23 +152,26 @@ pub fn tables(
         s,
         "\n### Damping (finest grid): decay rate and equivalent linear damping\n"
     );
-    let _ = writeln!(s, "| mode | σ [1/s] | ζ | 2σ(m + m_a) |");
-    let _ = writeln!(s, "|---|---|---|---|");
-    for st in studies {
-        let f = st.finest();
-        let unit = if st.mode.is_angular() {
-            "N·m·s/rad"
-        } else {
-            "N·s/m"
-        };
-        let _ = writeln!(
-            s,
-            "| {} | {:.4} | {:.5} | {:.3} {unit} |",
-            mode_name(st.mode),
-            f.sigma,
-            f.damping_ratio,
-            f.linear_damping
-        );
+    let _ = writeln!(s, "| mode | flow | σ [1/s] | ζ | 2σ(m + m_a) |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for (ph, sts) in sets {
+        for st in sts {
+            let f = st.finest();
+            let unit = if st.mode.is_angular() {
+                "N·m·s/rad"
+            } else {
+                "N·s/m"
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.4} | {:.5} | {:.3} {unit} |",
+                mode_name(st.mode),
+                ph.name(),
+                f.sigma,
+                f.damping_ratio,
+                f.linear_damping
+            );
+        }
     }
     let _ = writeln!(
         s,
@@ -135,9 +179,10 @@ pub fn tables(
     );
     let _ = writeln!(
         s,
-        "| M_A entry | SNAME | computed ± u | grid's own | Prestero (ρ=1030) |"
+        "| M_A entry | SNAME | computed ± u ({}) | {other_name} | grid's own | Prestero (ρ=1030) |",
+        physics.name()
     );
-    let _ = writeln!(s, "|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
     for (row, col) in COUPLINGS {
         let (Some(e), Some(st)) = (file.get(row, col), studies.iter().find(|s| s.mode == col))
         else {
@@ -149,9 +194,12 @@ pub fn tables(
         } else {
             -1.93
         };
+        let o = other_of(col)
+            .and_then(|o| o.cross(row))
+            .map_or("—".to_string(), |(v, _, _)| format!("{v:+.4}"));
         let _ = writeln!(
             s,
-            "| M_A[{:?}][{:?}] | {}_{}̇ = {:+.4} | {:+.4} ± {:.4} | {:+.4} | {:+.2} |",
+            "| M_A[{:?}][{:?}] | {}_{}̇ = {:+.4} | {:+.4} ± {:.4} | {} | {:+.4} | {:+.2} |",
             row,
             col,
             row.force_letter(),
@@ -159,21 +207,24 @@ pub fn tables(
             -e.value,
             e.value,
             e.uncertainty.unwrap_or(f64::NAN),
+            o,
             st.finest().grid_added_mass[row.index()][col.index()],
             p
         );
     }
     // Own runs only (a symmetry-mapped study repeats its partner's wall time).
-    let prod: Vec<&ModeStudy> = studies
+    let prod: Vec<&RunSummary> = studies
         .iter()
-        .filter(|s| s.finest().level == "production" && s.from_symmetry.is_none())
+        .filter(|s| s.from_symmetry.is_none())
+        .filter_map(|s| s.runs.iter().find(|r| r.level == "production"))
         .collect();
-    let total: f64 = prod.iter().map(|s| s.finest().wall_time_s).sum();
+    let total: f64 = prod.iter().map(|r| r.wall_time_s).sum();
     let _ = writeln!(
         s,
-        "\n### Timing\n\nProduction-grid oscillation runs ({} modes: {}): total wall time {:.0} s = {:.1} min (stepping only; see the conditions below).\n",
+        "\n### Timing\n\nProduction-grid {} oscillation runs ({} modes: {}): total wall time {:.0} s = {:.1} min (stepping only; see the conditions below).\n",
+        physics.name(),
         prod.len(),
-        prod.iter().map(|s| mode_name(s.mode)).collect::<Vec<_>>().join(", "),
+        prod.iter().map(|r| mode_name(r.mode)).collect::<Vec<_>>().join(", "),
         total,
         total / 60.0
     );
@@ -219,27 +270,35 @@ pub fn write_into(doc: &Path, block: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Grid-study plot: each mode's oscillation value and the grid's own inviscid M_A against h
-/// (`<stem>.png` / `.svg`).
-pub fn grid_study_plot(studies: &[ModeStudy], stem: &Path) -> anyhow::Result<()> {
-    let charts: Vec<plot::Chart> = studies
+/// Grid-study plot: each mode's oscillation values (every physics in `sets`) and the grid's
+/// own inviscid M_A against h (`<stem>.png` / `.svg`).
+pub fn grid_study_plot(sets: &[(Physics, Vec<ModeStudy>)], stem: &Path) -> anyhow::Result<()> {
+    let charts: Vec<plot::Chart> = sets[0]
+        .1
         .iter()
         .filter(|s| s.from_symmetry.is_none())
         .map(|st| {
             let i = st.mode.index();
-            let osc = st.runs.iter().map(|r| (r.h * 1e3, r.added_mass)).collect();
+            let mut chart = plot::Chart::new(
+                format!("{} ({})", mode_name(st.mode), sname(st.mode)),
+                "h [mm]",
+                format!("M_A [{}]", amfile::units(st.mode, st.mode)),
+            );
+            for (ph, sts) in sets {
+                if let Some(o) = sts.iter().find(|o| o.mode == st.mode) {
+                    let pts = o.runs.iter().map(|r| (r.h * 1e3, r.added_mass)).collect();
+                    chart = chart.with(plot::Series::markers(
+                        format!("free oscillation, {}", ph.name()),
+                        pts,
+                    ));
+                }
+            }
             let inv = st
                 .runs
                 .iter()
                 .map(|r| (r.h * 1e3, r.grid_added_mass[i][i]))
                 .collect();
-            plot::Chart::new(
-                format!("{} ({})", mode_name(st.mode), sname(st.mode)),
-                "h [mm]",
-                format!("M_A [{}]", amfile::units(st.mode, st.mode)),
-            )
-            .with(plot::Series::markers("free oscillation", osc))
-            .with(plot::Series::markers("grid's own (inviscid)", inv))
+            chart.with(plot::Series::markers("grid's own (potential flow)", inv))
         })
         .collect();
     plot::save_panels(stem, &charts, 2, (520, 380)).map_err(|e| anyhow::anyhow!("{e:?}"))?;
