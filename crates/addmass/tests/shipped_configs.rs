@@ -30,6 +30,6 @@ fn every_shipped_oscillation_case_validates() {
         }
         checked += 1;
     }
-    // 10 cube/sphere/ellipsoid cases and 12 REMUS cases at the time of writing.
-    assert!(checked >= 22, "only {checked} case files found");
+    // 14 cube/sphere/ellipsoid cases and 12 REMUS cases at the time of writing.
+    assert!(checked >= 26, "only {checked} case files found");
 }
