@@ -3,7 +3,7 @@
 use amfile::{AddedMassFile, Dof};
 use clap::{Parser, Subcommand};
 use remus::matrix::{self, ModeStudy};
-use remus::modes::{self, Level, Physics};
+use remus::modes::{self, Level, Physics, Variation};
 use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
@@ -42,6 +42,10 @@ enum Command {
         /// <out>/<level>/<mode>[-inviscid]-spp<N>/ and is not part of the grid study).
         #[arg(long)]
         steps_per_period: Option<f64>,
+        /// Initial displacement e_i [m or rad] instead of the file's 0.05 (an amplitude study:
+        /// the run goes to <out>/<level>/<mode>…-e<e_i>/).
+        #[arg(long)]
+        excitation: Option<f64>,
     },
     /// All six modes at a resolution (and the coarser ones with --study), then one added-mass
     /// file (diagonal with uncertainties, couplings) at <out>/added-mass.ron. Runs whose
@@ -111,17 +115,20 @@ enum Command {
 /// K_ṗ ≈ 0.07 kg·m² to the period is ≈ 900.
 fn variant(mode: Dof, physics: Physics) -> (bool, String) {
     let auto = mode == Dof::Roll;
-    (auto, run_dir_name(mode, auto, physics, None))
+    (
+        auto,
+        run_dir_name(mode, auto, physics, Variation::default()),
+    )
 }
 
-/// `<mode>[-auto][-inviscid][-spp<N>]`
-fn run_dir_name(mode: Dof, auto: bool, physics: Physics, spp: Option<f64>) -> String {
+/// `<mode>[-auto][-inviscid][-spp<N>][-e<e_i>]`
+fn run_dir_name(mode: Dof, auto: bool, physics: Physics, vary: Variation) -> String {
     format!(
         "{}{}{}{}",
         modes::mode_name(mode),
         if auto { "-auto" } else { "" },
         physics.suffix(),
-        spp.map_or(String::new(), |n| format!("-spp{n}"))
+        vary.suffix()
     )
 }
 
@@ -139,12 +146,12 @@ fn run_one(
     mode: Dof,
     auto: bool,
     physics: Physics,
-    spp: Option<f64>,
+    vary: Variation,
     level: Level,
 ) -> anyhow::Result<()> {
-    let dir = run_dir_name(mode, auto, physics, spp);
+    let dir = run_dir_name(mode, auto, physics, vary);
     let path = modes::config_path(Path::new("."), mode, auto);
-    let (case, setup) = modes::load_case(&path, level.cells_per_length(), physics, spp)?;
+    let (case, setup) = modes::load_case(&path, level.cells_per_length(), physics, vary)?;
     let run_dir = out.join(level.name()).join(&dir);
     let run = modes::run_mode(&case, &setup, level, &run_dir, &mut |s| eprintln!("{s}"))?;
     let s = run.summary();
@@ -210,7 +217,7 @@ fn added_mass(
                 eprintln!("reusing {}/{}/{dir}", out.display(), level.name());
                 continue;
             }
-            run_one(out, mode, auto, physics, None, *level)?;
+            run_one(out, mode, auto, physics, Variation::default(), *level)?;
         }
     }
     let st = studies(out, physics)?;
@@ -286,8 +293,8 @@ fn trajectories(
     Ok(comps)
 }
 
-/// The Δt-study runs (`run --steps-per-period`): folders `<mode>…-spp<N>` at every level,
-/// with the folder name.
+/// The Δt- and amplitude-study runs (`run --steps-per-period`, `--excitation`): folders
+/// `<mode>…-spp<N>` or `…-e<e_i>` at every level, with the folder name.
 fn dt_runs(out: &Path) -> anyhow::Result<Vec<(String, modes::RunSummary)>> {
     let mut v = Vec::new();
     for lv in Level::ALL {
@@ -299,7 +306,9 @@ fn dt_runs(out: &Path) -> anyhow::Result<Vec<(String, modes::RunSummary)>> {
         for d in dirs {
             let name = d.file_name().map(|n| n.to_string_lossy().to_string());
             let summary = d.join("summary.ron");
-            if let Some(name) = name.filter(|n| n.contains("-spp") && summary.exists()) {
+            if let Some(name) =
+                name.filter(|n| (n.contains("-spp") || n.contains("-e0")) && summary.exists())
+            {
                 let s: modes::RunSummary =
                     casefile::load(&summary).map_err(|e| anyhow::anyhow!("{e}"))?;
                 v.push((format!("{}/{name}", lv.name()), s));
@@ -368,6 +377,7 @@ fn main() -> anyhow::Result<()> {
             auto,
             physics,
             steps_per_period,
+            excitation,
         } => {
             let modes_list: Vec<Dof> = if mode.is_empty() {
                 Dof::ALL.to_vec()
@@ -378,7 +388,11 @@ fn main() -> anyhow::Result<()> {
             };
             for lv in &level {
                 for m in &modes_list {
-                    run_one(&out, *m, auto, physics, steps_per_period, *lv)?;
+                    let vary = Variation {
+                        steps_per_period,
+                        excitation,
+                    };
+                    run_one(&out, *m, auto, physics, vary, *lv)?;
                 }
             }
         }
@@ -409,7 +423,7 @@ fn main() -> anyhow::Result<()> {
                     &modes::config_path(Path::new("."), m, false),
                     cpl,
                     Physics::Inviscid,
-                    None,
+                    Variation::default(),
                 )?;
                 case.body = flow::Shape::remus100(fins);
                 let setup = case.resolve().map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -225,7 +225,7 @@ pub fn build_file(studies: &[ModeStudy], rho: f64, provenance: &str) -> AddedMas
             mode: st.mode,
             virtual_mass: f.mass,
             spring: f.spring,
-            excitation: 0.05,
+            excitation: f.excitation.unwrap_or(0.05),
             t_vacuum: f.t_vacuum,
             t_water: f.t_water,
             omega_d: 2.0 * std::f64::consts::PI / f.t_water,
@@ -298,6 +298,7 @@ mod tests {
             damping_ratio: 0.01,
             linear_damping: 1.0,
             wall_time_s: 1.0,
+            excitation: None,
             grid_added_mass: [[0.0; 6]; 6],
             cross,
         }

@@ -203,16 +203,39 @@ pub fn config_path(root: &Path, mode: Dof, auto: bool) -> PathBuf {
     ))
 }
 
+/// A run's departure from its case file, for the Δt and amplitude studies.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Variation {
+    /// Time step as steps per vacuum period.
+    pub steps_per_period: Option<f64>,
+    /// Initial displacement e_i [m or rad].
+    pub excitation: Option<f64>,
+}
+
+impl Variation {
+    /// Suffix of the run folder: `-spp<N>`, `-e<e_i>`, or nothing.
+    pub fn suffix(&self) -> String {
+        let mut s = String::new();
+        if let Some(n) = self.steps_per_period {
+            s += &format!("-spp{n}");
+        }
+        if let Some(e) = self.excitation {
+            s += &format!("-e{e}");
+        }
+        s
+    }
+}
+
 /// Load a mode's case file and set its grid to `cells_per_length` and its flow to `physics`.
-/// `steps_per_period`: the time step to use (a Δt study); `None` keeps the file's and, where
-/// a finer grid makes that break the convective CFL limit (`addmass::case::MAX_CFL`), doubles
-/// it until it holds (the step then depends on the level; the Δt study in docs/remus.md
-/// measures what that changes).
+/// `vary.steps_per_period`: the time step to use (a Δt study); `None` keeps the file's and,
+/// where a finer grid makes that break the convective CFL limit (`addmass::case::MAX_CFL`),
+/// doubles it until it holds (the step then depends on the level; the Δt study in
+/// docs/remus.md measures what that changes).
 pub fn load_case(
     path: &Path,
     cells_per_length: f64,
     physics: Physics,
-    steps_per_period: Option<f64>,
+    vary: Variation,
 ) -> anyhow::Result<(Case, Setup)> {
     // Parse only (file:line:col errors); the checks run below, on the case as modified.
     let mut case: Case = casefile::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -221,15 +244,18 @@ pub fn load_case(
     }
     case.grid.resolution = Resolution::CellsPerLength(cells_per_length);
     physics.apply(&mut case);
-    if let Some(n) = steps_per_period {
+    if let Some(n) = vary.steps_per_period {
         case.time_step.steps_per_period = n;
+    }
+    if let Some(e) = vary.excitation {
+        case.excitation = e;
     }
     let mut doublings = 0;
     loop {
         match case.resolve() {
             Ok(setup) => return Ok((case, setup)),
             Err(e)
-                if steps_per_period.is_none()
+                if vary.steps_per_period.is_none()
                     && e.field == "time_step.steps_per_period"
                     && doublings < 3 =>
             {
@@ -385,6 +411,10 @@ pub struct RunSummary {
     pub damping_ratio: f64,
     pub linear_damping: f64,
     pub wall_time_s: f64,
+    /// Initial displacement e_i [m or rad] (absent in summaries written before it was
+    /// recorded: those ran at the case files' 0.05).
+    #[serde(default)]
+    pub excitation: Option<f64>,
     pub grid_added_mass: [[f64; 6]; 6],
     /// Coupling terms regressed from the cross-forces: (row, value, fit standard error).
     pub cross: Vec<(Dof, f64, f64)>,
@@ -411,6 +441,7 @@ impl ModeRun {
             damping_ratio: a.damping_ratio,
             linear_damping: a.linear_damping,
             wall_time_s: self.wall_time_s,
+            excitation: Some(self.setup.excitation),
             grid_added_mass: self.grid_added_mass,
             cross: crate::coupling::cross_terms(self),
         }

@@ -129,15 +129,16 @@ pub fn tables(
         }
     }
     if !dt.is_empty() {
-        let _ = writeln!(s, "\n### Time-step study\n");
-        let _ = writeln!(s, "| run | h [m] | Δt [s] | T_vacuum/Δt | steps | T water [s] | m_a (phase-corrected) | m_a thesis way k/ω_d²−m | σ [1/s] |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "\n### Time-step and amplitude study\n");
+        let _ = writeln!(s, "| run | h [m] | e_i | Δt [s] | T_vacuum/Δt | steps | T water [s] | m_a (phase-corrected) | m_a thesis way k/ω_d²−m | σ [1/s] |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
         for (name, r) in dt {
             let _ = writeln!(
                 s,
-                "| {} | {:.4} | {:.5} | {:.1} | {} | {:.5} | {:.4} | {:.4} | {:.4} |",
+                "| {} | {:.4} | {} | {:.5} | {:.1} | {} | {:.5} | {:.4} | {:.4} | {:.4} |",
                 name,
                 r.h,
+                r.excitation.unwrap_or(0.05),
                 r.dt,
                 r.t_vacuum / r.dt,
                 r.steps,

@@ -3,7 +3,7 @@
 //! writes, and every level of the grid study resolves, in both physics.
 
 use amfile::Dof;
-use remus::modes::{self, Level, Physics};
+use remus::modes::{self, Level, Physics, Variation};
 use std::path::Path;
 
 fn root() -> &'static Path {
@@ -38,9 +38,13 @@ fn every_level_resolves_in_both_physics() {
         let path = modes::config_path(root(), mode, auto);
         for level in Level::ALL {
             for physics in [Physics::Viscous, Physics::Inviscid] {
-                let (case, setup) =
-                    modes::load_case(&path, level.cells_per_length(), physics, None)
-                        .unwrap_or_else(|e| panic!("{mode:?} {level:?} {physics:?}: {e}"));
+                let (case, setup) = modes::load_case(
+                    &path,
+                    level.cells_per_length(),
+                    physics,
+                    Variation::default(),
+                )
+                .unwrap_or_else(|e| panic!("{mode:?} {level:?} {physics:?}: {e}"));
                 // A finer grid may need a shorter step; never a longer one.
                 assert!(setup.dt <= setup.t_vacuum / case_spp(mode) + 1e-15);
                 if physics == Physics::Inviscid {
