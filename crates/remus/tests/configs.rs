@@ -61,3 +61,57 @@ fn case_spp(mode: Dof) -> f64 {
         .time_step
         .steps_per_period
 }
+
+/// The fins are thinner than a cell on every level (7–11 mm against h = 11–45 mm). A plate
+/// thinner than a cell is seen by the cut-cell operator only where a face plane cuts it: one
+/// lying between two face planes has both faces of its cell layer fully open and vanishes
+/// from the added mass (`docs/thin-bodies.md`: exactly zero for an oblate spheroid offset half
+/// a cell). So the fins' mid-planes must be face planes of the grid: the pivot is on the hull
+/// axis, the grid puts a face at the pivot, and every fin is at a multiple of 90°.
+#[test]
+fn fin_mid_planes_are_face_planes_of_every_grid() {
+    for mode in Dof::ALL {
+        let auto = mode == Dof::Roll;
+        let path = modes::config_path(root(), mode, auto);
+        let (case, _) = modes::load_case(
+            &path,
+            Level::Coarse.cells_per_length(),
+            Physics::Viscous,
+            Variation::default(),
+        )
+        .unwrap();
+        assert_eq!(case.pivot, [0.0; 3], "{mode:?}: pivot off the hull axis");
+        let flow::Shape::Union(parts) = &case.body else {
+            panic!("{mode:?}: body is not the hull + fins union");
+        };
+        let fins: Vec<f64> = parts
+            .iter()
+            .filter_map(|p| match p {
+                flow::Shape::Fin(f) => Some(f.angle_deg),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(fins.len(), 4, "{mode:?}");
+        for a in fins {
+            assert_eq!(a.rem_euclid(90.0), 0.0, "{mode:?}: fin at {a}°");
+        }
+        for level in Level::ALL {
+            let (case, setup) = modes::load_case(
+                &path,
+                level.cells_per_length(),
+                Physics::Viscous,
+                Variation::default(),
+            )
+            .unwrap();
+            let cfg = addmass::cfd::flow_config(&case, &setup);
+            let grid = flow::grid::Grid::from_spec(&cfg.grid, cfg.pivot).unwrap();
+            for d in [1, 2] {
+                assert!(
+                    grid.edge[d].iter().any(|&e| e == 0.0),
+                    "{mode:?} {level:?}: no face plane at {} = 0",
+                    ["x", "y", "z"][d]
+                );
+            }
+        }
+    }
+}
