@@ -107,7 +107,7 @@ fn fin_mid_planes_are_face_planes_of_every_grid() {
             let grid = flow::grid::Grid::from_spec(&cfg.grid, cfg.pivot).unwrap();
             for d in [1, 2] {
                 assert!(
-                    grid.edge[d].iter().any(|&e| e == 0.0),
+                    grid.edge[d].contains(&0.0),
                     "{mode:?} {level:?}: no face plane at {} = 0",
                     ["x", "y", "z"][d]
                 );
