@@ -227,10 +227,10 @@ impl Variation {
 }
 
 /// Load a mode's case file and set its grid to `cells_per_length` and its flow to `physics`.
-/// `vary.steps_per_period`: the time step to use (a Δt study); `None` keeps the file's and,
-/// where a finer grid makes that break the convective CFL limit (`addmass::case::MAX_CFL`),
-/// doubles it until it holds (the step then depends on the level; the Δt study in
-/// docs/remus.md measures what that changes).
+/// `vary.steps_per_period`: the time step to use (a Δt study); `None` keeps the file's up to
+/// the production grid and shrinks it in proportion to h beyond, and where that still breaks
+/// the convective CFL limit (`addmass::case::MAX_CFL`), doubles it until it holds (the step
+/// then depends on the level; the Δt study in docs/remus.md measures what that changes).
 pub fn load_case(
     path: &Path,
     cells_per_length: f64,
@@ -244,8 +244,17 @@ pub fn load_case(
     }
     case.grid.resolution = Resolution::CellsPerLength(cells_per_length);
     physics.apply(&mut case);
-    if let Some(n) = vary.steps_per_period {
-        case.time_step.steps_per_period = n;
+    match vary.steps_per_period {
+        Some(n) => case.time_step.steps_per_period = n,
+        // Finer than the production grid: Δt ∝ h, so the Courant number stays the production
+        // grid's. The convective check on the body's peak speed is not enough there: the
+        // local speed at the fins' edges and the hull's flat ends grows as h shrinks, and the
+        // inviscid heave run on the fine grid at T/52 (check passed, 0.248) diverged at step
+        // 57 (|u| = 10 m/s at x = −0.57 m, beside the tail cone).
+        None => {
+            let production = Level::Production.cells_per_length();
+            case.time_step.steps_per_period *= (cells_per_length / production).max(1.0);
+        }
     }
     if let Some(e) = vary.excitation {
         case.excitation = e;
