@@ -55,6 +55,10 @@ verify:
     cargo test --release -p flow poisson_iteration_table -- --ignored --nocapture
     cargo run --release -q -p flow --example sphere_re100 -- 16 30
 
+# Added mass of bodies thinner than a cell (thin oblate ellipsoids vs Lamb; docs/thin-bodies.md).
+thin-bodies:
+    cargo run --release -q -p flow --example thin_body
+
 # --- REMUS 100 (thesis chapter 4) ------------------------------------------------------
 
 # The whole chapter-4 workflow: geometry, six modes, added-mass file, trajectories, report.
