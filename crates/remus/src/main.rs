@@ -35,7 +35,8 @@ enum Command {
         /// Use the `mass: Auto` variants (configs/remus-<mode>-auto.ron).
         #[arg(long)]
         auto: bool,
-        /// Viscous (the case file: ν = 1e-6, no-slip) or inviscid (ν = 0, free slip).
+        /// viscous (the case file: ν = 1e-6, no-slip, e_i = 0.05), inviscid (ν = 0, free
+        /// slip, e_i = 0.05) or potential (ν = 0, free slip, e_i = 0.01).
         #[arg(long, value_enum, default_value = "viscous")]
         physics: Physics,
         /// Time step as steps per vacuum period (a Δt study: the run goes to
@@ -63,7 +64,7 @@ enum Command {
         #[arg(long)]
         collect: bool,
         /// The flow of the runs the file is made from.
-        #[arg(long, value_enum, default_value = "inviscid")]
+        #[arg(long, value_enum, default_value = "potential")]
         physics: Physics,
     },
     /// Fly thesis cases 1, 2 and Prestero's pitch-up/down with Prestero's and the computed M_A.
@@ -95,7 +96,7 @@ enum Command {
         #[arg(long, default_value = "docs/remus.md")]
         doc: PathBuf,
         /// The flow of the runs <out>/added-mass.ron was made from.
-        #[arg(long, value_enum, default_value = "inviscid")]
+        #[arg(long, value_enum, default_value = "potential")]
         physics: Physics,
     },
     /// Everything: geometry, added mass with the grid study at production, the committed copy
@@ -103,9 +104,9 @@ enum Command {
     All {
         #[arg(long, value_enum, default_value = "production")]
         resolution: Level,
-        /// The flow of the runs the added-mass file is made from (the other one's runs, if
+        /// The flow of the runs the added-mass file is made from (the other physics' runs, if
         /// present in <out>, are reported beside it).
-        #[arg(long, value_enum, default_value = "inviscid")]
+        #[arg(long, value_enum, default_value = "potential")]
         physics: Physics,
     },
 }
@@ -232,16 +233,13 @@ fn added_mass(
         &st,
         1000.0,
         &format!(
-            "written by `remus added-mass --resolution {}{}{} --physics {}` (levels {}; ρ = 1000, {})",
+            "written by `remus added-mass --resolution {}{}{} --physics {}` (levels {}; ρ = 1000; {})",
             resolution.name(),
             if study { " --study" } else { "" },
             if collect { " --collect" } else { "" },
             physics.name(),
             names.join(", "),
-            match physics {
-                Physics::Viscous => "ν = 1e-6, no-slip",
-                Physics::Inviscid => "ν = 0, free slip",
-            }
+physics.describe()
         ),
     );
     let path = out.join("added-mass.ron");
@@ -324,14 +322,16 @@ fn report(
     physics: Physics,
     comps: &[remus::trajectories::Comparison],
 ) -> anyhow::Result<()> {
-    let other_physics = match physics {
-        Physics::Viscous => Physics::Inviscid,
-        Physics::Inviscid => Physics::Viscous,
-    };
-    let sets = [
-        (physics, studies(out, physics)?),
-        (other_physics, studies(out, other_physics)?),
-    ];
+    // The file's physics first, then the others found in <out>.
+    let mut sets = vec![(physics, studies(out, physics)?)];
+    for p in [Physics::Potential, Physics::Inviscid, Physics::Viscous] {
+        if p != physics {
+            let st = studies(out, p)?;
+            if !st.is_empty() {
+                sets.push((p, st));
+            }
+        }
+    }
     let file =
         AddedMassFile::load(&out.join("added-mass.ron")).map_err(|e| anyhow::anyhow!("{e}"))?;
     let block = remus::report::tables(

@@ -59,36 +59,59 @@ impl Level {
 /// Which flow the oscillation runs in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Physics {
-    /// The case file as written: the thesis's water (ν = 1e-6), laminar, no-slip wall.
+    /// The case file as written: the thesis's water (ν = 1e-6), laminar, no-slip wall, its
+    /// amplitude e_i = 0.05 m or rad.
     Viscous,
-    /// The potential-flow limit: ν = 0 and a free-slip wall. The grid's added mass then has no
-    /// wall-layer bias (the no-slip wall on these grids reads as a layer of fluid dragged with
-    /// the body: +5.5 % on a sphere at 16 cells/D, docs/validation.md), and it is the quantity
-    /// the slender-body values (Prestero) and the equations of motion mean.
+    /// ν = 0 and a free-slip wall at the thesis's amplitude: no wall-layer bias (the no-slip
+    /// wall on these grids reads as a layer of fluid dragged with the body: +5.5 % on a sphere
+    /// at 16 cells/D, docs/validation.md), but the fins' and the flat ends' sharp edges still
+    /// shed vorticity at this amplitude (Keulegan–Carpenter number ≈ 3 on the fins).
     Inviscid,
+    /// The potential-flow limit: ν = 0, free slip and a small amplitude, e_i = 0.01 m or rad
+    /// (KC ≈ 0.7 on the fins), where the oscillation reproduces the grid's potential-flow M_A
+    /// (docs/remus.md). The linear added mass the equations of motion and Prestero's
+    /// slender-body values mean; the workflow's default.
+    Potential,
 }
+
+/// The amplitude of [`Physics::Potential`] [m or rad].
+pub const POTENTIAL_EXCITATION: f64 = 0.01;
 
 impl Physics {
     pub fn name(self) -> &'static str {
         match self {
             Physics::Viscous => "viscous",
             Physics::Inviscid => "inviscid",
+            Physics::Potential => "potential",
         }
     }
 
-    /// Suffix of the run folders (`heave`, `heave-inviscid`).
+    /// What the runs are, for tables.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Physics::Viscous => "viscous (ν = 1e-6, no-slip), e_i = 0.05",
+            Physics::Inviscid => "inviscid (ν = 0, free slip), e_i = 0.05",
+            Physics::Potential => "potential-flow limit (ν = 0, free slip), e_i = 0.01",
+        }
+    }
+
+    /// Suffix of the run folders (`heave`, `heave-inviscid`, `heave-potential`).
     pub fn suffix(self) -> &'static str {
         match self {
             Physics::Viscous => "",
             Physics::Inviscid => "-inviscid",
+            Physics::Potential => "-potential",
         }
     }
 
-    /// Set the case's fluid and wall to this physics.
+    /// Set the case's fluid, wall and amplitude to this physics.
     pub fn apply(self, case: &mut Case) {
-        if self == Physics::Inviscid {
+        if self != Physics::Viscous {
             case.fluid.nu = 0.0;
             case.wall = addmass::case::WallCase::FreeSlip;
+        }
+        if self == Physics::Potential {
+            case.excitation = POTENTIAL_EXCITATION;
         }
     }
 }

@@ -49,8 +49,8 @@ fn sname(mode: Dof) -> String {
 }
 
 /// The tables (markdown). `sets[0]` holds the studies the added-mass `file` was made from;
-/// `sets[1]`, the other physics' (reported beside it); `dt`: the Δt-study runs with their
-/// folder names.
+/// the others, other physics' (reported beside it); `dt`: the Δt- and amplitude-study runs
+/// with their folder names.
 pub fn tables(
     sets: &[(Physics, Vec<ModeStudy>)],
     dt: &[(String, RunSummary)],
@@ -59,8 +59,19 @@ pub fn tables(
     geometry: &[String],
 ) -> String {
     let (physics, studies) = (&sets[0].0, &sets[0].1);
-    let other = sets.get(1).filter(|(_, st)| !st.is_empty());
-    let other_of = |mode: Dof| other.and_then(|(_, st)| st.iter().find(|s| s.mode == mode));
+    let others: Vec<&(Physics, Vec<ModeStudy>)> =
+        sets[1..].iter().filter(|(_, st)| !st.is_empty()).collect();
+    // The other physics' study of `mode`, one per other physics (None where missing).
+    let others_of = |mode: Dof| -> Vec<Option<&ModeStudy>> {
+        others
+            .iter()
+            .map(|(_, st)| st.iter().find(|s| s.mode == mode))
+            .collect()
+    };
+    let other_cols: String = others
+        .iter()
+        .map(|(p, _)| format!(" {} (finest grid) |", p.name()))
+        .collect();
     let mut s = String::new();
     let _ = writeln!(s, "{BEGIN}\n");
     let _ = writeln!(s, "### Geometry (`remus geometry`)\n");
@@ -69,16 +80,20 @@ pub fn tables(
     }
     let _ = writeln!(
         s,
-        "\n### Added mass, diagonal (ρ = 1000 kg/m³; Prestero's at 1030 and rescaled)\n\nThe file's values come from the {} oscillation runs{}.\n",
+        "\n### Added mass, diagonal (ρ = 1000 kg/m³; Prestero's at 1030 and rescaled)\n\nThe file's values come from the {} oscillation runs: {}{}.\n",
         physics.name(),
-        other.map_or(String::new(), |(p, _)| format!(
-            "; the {} runs' finest value is beside them",
-            p.name()
-        ))
+        physics.describe(),
+        others
+            .iter()
+            .map(|(p, _)| format!("; beside them the {} runs' finest value ({})", p.name(), p.describe()))
+            .collect::<String>()
     );
-    let other_name = other.map_or("other", |(p, _)| p.name());
-    let _ = writeln!(s, "| mode | virtual m or I | T vacuum [s] | T water [s] | computed (finest grid) | uncertainty source | Richardson extrapolated | grid's own −ρgᵀL⁻¹g | {other_name} oscillation (finest grid) | thesis T [s] / value | Prestero (ρ=1030) / at ρ=1000 |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "| mode | virtual m or I | T vacuum [s] | T water [s] | computed (finest grid) | uncertainty source | Richardson extrapolated | grid's own −ρgᵀL⁻¹g |{other_cols} thesis T [s] / value | Prestero (ρ=1030) / at ρ=1000 |");
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|{}---|---|",
+        "---|".repeat(others.len())
+    );
     for st in studies {
         let e = st.estimate();
         let f = st.finest();
@@ -86,12 +101,17 @@ pub fn tables(
         let th = thesis(st.mode).map_or("not obtained".to_string(), |(t, v)| {
             format!("{t:.4} / {v:.3}")
         });
-        let o = other_of(st.mode).map_or("—".to_string(), |o| {
-            format!("{:.4} ({})", o.finest().added_mass, o.finest().level)
-        });
+        let o: String = others_of(st.mode)
+            .iter()
+            .map(|o| {
+                o.map_or(" — |".to_string(), |o| {
+                    format!(" {:.4} ({}) |", o.finest().added_mass, o.finest().level)
+                })
+            })
+            .collect();
         let _ = writeln!(
             s,
-            "| {} ({}) | {} | {:.4} | {:.5} | **{:.4} ± {:.4}** {} | {} | {} | {:.4} | {} | {} | {:.4} / {:.4} |",
+            "| {} ({}) | {} | {:.4} | {:.5} | **{:.4} ± {:.4}** {} | {} | {} | {:.4} |{} {} | {:.4} / {:.4} |",
             label(st),
             sname(st.mode),
             f.mass,
@@ -180,10 +200,14 @@ pub fn tables(
     );
     let _ = writeln!(
         s,
-        "| M_A entry | SNAME | computed ± u ({}) | {other_name} | grid's own | Prestero (ρ=1030) |",
-        physics.name()
+        "| M_A entry | SNAME | computed ± u ({}) |{} grid's own | Prestero (ρ=1030) |",
+        physics.name(),
+        others
+            .iter()
+            .map(|(p, _)| format!(" {} |", p.name()))
+            .collect::<String>()
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|{}---|---|", "---|".repeat(others.len()));
     for (row, col) in COUPLINGS {
         let (Some(e), Some(st)) = (file.get(row, col), studies.iter().find(|s| s.mode == col))
         else {
@@ -195,12 +219,16 @@ pub fn tables(
         } else {
             -1.93
         };
-        let o = other_of(col)
-            .and_then(|o| o.cross(row))
-            .map_or("—".to_string(), |(v, _, _)| format!("{v:+.4}"));
+        let o: String = others_of(col)
+            .iter()
+            .map(|o| {
+                o.and_then(|o| o.cross(row))
+                    .map_or(" — |".to_string(), |(v, _, _)| format!(" {v:+.4} |"))
+            })
+            .collect();
         let _ = writeln!(
             s,
-            "| M_A[{:?}][{:?}] | {}_{}̇ = {:+.4} | {:+.4} ± {:.4} | {} | {:+.4} | {:+.2} |",
+            "| M_A[{:?}][{:?}] | {}_{}̇ = {:+.4} | {:+.4} ± {:.4} |{} {:+.4} | {:+.2} |",
             row,
             col,
             row.force_letter(),
