@@ -90,6 +90,9 @@ enum Command {
         /// Only the body with fins (skip the bare hull).
         #[arg(long)]
         fins_only: bool,
+        /// Distance to the far boundary [m] instead of the case files' 4 m (a domain study).
+        #[arg(long)]
+        far_field: Option<f64>,
     },
     /// Write the docs/remus.md tables from the results in <out>.
     Report {
@@ -413,6 +416,7 @@ fn main() -> anyhow::Result<()> {
             cells_per_length,
             mode,
             fins_only,
+            far_field,
         } => {
             let m = parse_mode(&mode)?;
             let cpl = cells_per_length.unwrap_or(level.cells_per_length());
@@ -426,6 +430,9 @@ fn main() -> anyhow::Result<()> {
                     Variation::default(),
                 )?;
                 case.body = flow::Shape::remus100(fins);
+                if let Some(r) = far_field {
+                    case.grid.far_field = r;
+                }
                 let setup = case.resolve().map_err(|e| anyhow::anyhow!("{e}"))?;
                 let t0 = std::time::Instant::now();
                 let mut sim = flow::Simulation::new(addmass::cfd::flow_config(&case, &setup))
@@ -433,9 +440,10 @@ fn main() -> anyhow::Result<()> {
                 let ma = sim.added_mass().map_err(|e| anyhow::anyhow!("{e}"))?;
                 let i = m.index();
                 println!(
-                    "{} {:.2} cells/L {}: {} cells, h = {:.4} m: grid's own M_A[{m:?}][{m:?}] = {:.4}; column: {:?} ({:.0} s)",
+                    "{} {:.2} cells/L, far field {} m, {}: {} cells, h = {:.4} m: grid's own M_A[{m:?}][{m:?}] = {:.4}; column: {:?} ({:.0} s)",
                     modes::mode_name(m),
                     cpl,
+                    case.grid.far_field,
                     if fins { "hull + fins" } else { "hull only" },
                     sim.cells(),
                     setup.grid.h,
