@@ -129,14 +129,14 @@ pub fn tables(
             prestero(st.mode) * 1000.0 / 1030.0
         );
     }
-    let _ = writeln!(s, "\n### Grid study, every run\n");
+    let _ = writeln!(s, "\n### Grid study, every run\n\nA mode whose runs are its cruciform partner's, mapped (sway ← heave, yaw ← pitch), is not repeated here; its own runs, where made, show the symmetry.\n");
     let _ = writeln!(s, "| mode | flow | level | h [m] | cells | Δt [s] | steps | T water [s] | m_a (oscillation) | fit ± | m_a thesis way k/ω_d²−m | grid's own | σ [1/s] | wall [s] |");
     let _ = writeln!(
         s,
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for (ph, sts) in sets {
-        for st in sts {
+        for st in sts.iter().filter(|st| st.from_symmetry.is_none()) {
             for r in &st.runs {
                 let i = st.mode.index();
                 let _ = writeln!(
@@ -176,7 +176,7 @@ pub fn tables(
     let _ = writeln!(s, "| mode | flow | σ [1/s] | ζ | 2σ(m + m_a) |");
     let _ = writeln!(s, "|---|---|---|---|---|");
     for (ph, sts) in sets {
-        for st in sts {
+        for st in sts.iter().filter(|st| st.from_symmetry.is_none()) {
             let f = st.finest();
             let unit = if st.mode.is_angular() {
                 "N·m·s/rad"
