@@ -147,7 +147,11 @@ impl ModeStudy {
                     ),
                     None => (
                         (f1 - f2).abs().max((f2 - f3).abs()),
-                        "non-monotone over 3 grids: largest level difference".to_string(),
+                        if (f1 - f2) * (f2 - f3) < 0.0 {
+                            "non-monotone over 3 grids: largest level difference".to_string()
+                        } else {
+                            "not yet converging over 3 grids (differences not shrinking): largest level difference".to_string()
+                        },
                     ),
                 };
                 Estimate {

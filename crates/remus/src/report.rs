@@ -149,7 +149,7 @@ pub fn tables(
         }
     }
     if !dt.is_empty() {
-        let _ = writeln!(s, "\n### Time-step and amplitude study\n");
+        let _ = writeln!(s, "\n### Time-step and amplitude study\n\nFolder names: `<mode>` viscous, `<mode>-inviscid`, `<mode>-potential`; `-spp<N>` a step of T_vacuum/N, `-e<e_i>` an amplitude. The reference run of each (the case file's step, the flow's own amplitude) is the same level's row of the grid-study table.\n");
         let _ = writeln!(s, "| run | h [m] | e_i | Δt [s] | T_vacuum/Δt | steps | T water [s] | m_a (phase-corrected) | m_a thesis way k/ω_d²−m | σ [1/s] |");
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
         for (name, r) in dt {
