@@ -43,26 +43,12 @@ pub fn flow_config(case: &Case, setup: &Setup) -> FlowConfig {
 
 /// One free DOF on its spring; only the fluid force along it moves the body (thesis §3.2.3).
 pub fn free_body(setup: &Setup) -> FreeBody {
-    let dof = setup.mode.index();
-    let mut free = [false; 6];
-    free[dof] = true;
-    let mut mass = [[0.0; 6]; 6];
-    for (i, row) in mass.iter_mut().enumerate() {
-        // Fixed DOFs keep their prescribed (zero) velocity; their mass only keeps the matrix
-        // regular.
-        row[i] = setup.mass;
-    }
-    let mut stiffness = [0.0; 6];
-    stiffness[dof] = setup.spring;
-    let mut equilibrium = [0.0; 6];
-    equilibrium[dof] = setup.equilibrium;
-    FreeBody {
-        free,
-        mass,
-        stiffness,
-        equilibrium,
-        external: [0.0; 6],
-    }
+    FreeBody::single_dof(
+        setup.mode.index(),
+        setup.mass,
+        setup.spring,
+        setup.equilibrium,
+    )
 }
 
 fn flow_err(e: FlowError) -> StepError {

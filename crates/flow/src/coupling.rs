@@ -169,17 +169,7 @@ mod tests {
     use super::*;
 
     fn body(m: f64, k: f64) -> FreeBody {
-        let mut mass = [[0.0; 6]; 6];
-        for (i, row) in mass.iter_mut().enumerate() {
-            row[i] = m;
-        }
-        FreeBody {
-            free: [true, false, false, false, false, false],
-            mass,
-            stiffness: [k, 0.0, 0.0, 0.0, 0.0, 0.0],
-            equilibrium: [0.0; 6],
-            external: [0.0; 6],
-        }
+        FreeBody::single_dof(0, m, k, 0.0)
     }
 
     /// Trapezoidal oscillator in vacuo: energy conserved and ω_num Δt = 2 atan(ωΔt/2).

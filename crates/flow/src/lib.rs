@@ -115,6 +115,29 @@ pub struct FreeBody {
     pub external: [f64; 6],
 }
 
+impl FreeBody {
+    /// One DOF (index in `amfile::Dof` order) free on a spring of stiffness `stiffness` with
+    /// rest position `equilibrium`, no external force (the free-oscillation set-up, thesis
+    /// §3.2.3). The mass matrix is `mass` on the whole diagonal: the fixed DOFs keep their
+    /// prescribed velocity, and their entries only keep the matrix regular.
+    pub fn single_dof(dof: usize, mass: f64, stiffness: f64, equilibrium: f64) -> Self {
+        let mut body = FreeBody {
+            free: [false; 6],
+            mass: [[0.0; 6]; 6],
+            stiffness: [0.0; 6],
+            equilibrium: [0.0; 6],
+            external: [0.0; 6],
+        };
+        for (i, row) in body.mass.iter_mut().enumerate() {
+            row[i] = mass;
+        }
+        body.free[dof] = true;
+        body.stiffness[dof] = stiffness;
+        body.equilibrium[dof] = equilibrium;
+        body
+    }
+}
+
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepInfo {

@@ -24,17 +24,7 @@ fn ring(ratio: f64) -> Ring {
     let w = 2.0 * PI / period_target;
     let k = w * w * (m + ma);
     let dt = period_target / 50.0;
-    let mut mass = [[0.0; 6]; 6];
-    for (i, row) in mass.iter_mut().enumerate() {
-        row[i] = m;
-    }
-    let body = FreeBody {
-        free: [true, false, false, false, false, false],
-        mass,
-        stiffness: [k, 0.0, 0.0, 0.0, 0.0, 0.0],
-        equilibrium: [0.0; 6],
-        external: [0.0; 6],
-    };
+    let body = FreeBody::single_dof(0, m, k, 0.0);
     // Small amplitude (A/R = 2e-3, KC = 2πA/D ≈ 0.006): potential-flow regime.
     let amp = 1e-3;
     sim.set_body_state([amp, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0; 6]);

@@ -74,17 +74,7 @@ fn bad_input_names_the_field() {
 }
 
 fn free_surge(m: f64, k: f64) -> FreeBody {
-    let mut mass = [[0.0; 6]; 6];
-    for (i, row) in mass.iter_mut().enumerate() {
-        row[i] = m;
-    }
-    FreeBody {
-        free: [true, false, false, false, false, false],
-        mass,
-        stiffness: [k, 0.0, 0.0, 0.0, 0.0, 0.0],
-        equilibrium: [0.0; 6],
-        external: [0.0; 6],
-    }
+    FreeBody::single_dof(0, m, k, 0.0)
 }
 
 #[test]

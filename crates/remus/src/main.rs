@@ -307,9 +307,7 @@ fn dt_runs(out: &Path) -> anyhow::Result<Vec<(String, modes::RunSummary)>> {
         for d in dirs {
             let name = d.file_name().map(|n| n.to_string_lossy().to_string());
             let summary = d.join("summary.ron");
-            if let Some(name) =
-                name.filter(|n| (n.contains("-spp") || n.contains("-e0")) && summary.exists())
-            {
+            if let Some(name) = name.filter(|n| is_variation(n) && summary.exists()) {
                 let s: modes::RunSummary =
                     casefile::load(&summary).map_err(|e| anyhow::anyhow!("{e}"))?;
                 v.push((format!("{}/{name}", lv.name()), s));
@@ -317,6 +315,16 @@ fn dt_runs(out: &Path) -> anyhow::Result<Vec<(String, modes::RunSummary)>> {
         }
     }
     Ok(v)
+}
+
+/// Whether a run folder is a Δt or amplitude variation (`Variation::suffix`: `-spp<N>`,
+/// `-e<e_i>`) rather than a grid-study run.
+fn is_variation(dir: &str) -> bool {
+    ["-spp", "-e"].iter().any(|tag| {
+        dir.split(tag)
+            .skip(1)
+            .any(|rest| rest.starts_with(|c: char| c.is_ascii_digit()))
+    })
 }
 
 fn report(
