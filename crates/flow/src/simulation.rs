@@ -163,6 +163,7 @@ impl Simulation {
         if let Wall::Model(layer) = cfg.wall {
             flow.wall_model = Some(crate::wallmodel::WallModel::new(
                 &flow.mask,
+                flow.grid.stride,
                 cfg.pivot,
                 cfg.fluid.nu,
                 layer,

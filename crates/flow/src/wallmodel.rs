@@ -18,7 +18,15 @@
 //! is Stokes' second problem exactly for a laminar oscillating wall, and at steady state the
 //! constant-stress layer (equilibrium wall model). ν_t = κ y u_τ [1 − exp(−y⁺/A⁺)]² with
 //! κ = 0.41, A⁺ = 17 (Cabot & Moin 2000; Kawai & Larsson 2012) in the `MixingLength` layer,
-//! 0 in the `Laminar` one. Time: BDF2 (variable step, L-stable: the near-wall nodes have
+//! 0 in the `Laminar` one. The friction velocity of ν_t is that of the whole wall stress
+//! vector, u_τ = |τ_w/ρ|^{1/2}, not of the column's own component: each column is one
+//! Cartesian component of the layer, and an eddy viscosity formed from one component's stress
+//! alone makes the layer's response nonlinear in the direction of the slip (a cross-flow of
+//! a tenth of the stream, matched 30 mm off a towed hull, would feel a sixth of its stress).
+//! The other two components of τ_w come from the columns of the other components at the four
+//! faces around the column's face (their mean; the staggered neighbours), at t^n like the
+//! column's own (Park & Moin 2014 solve the two wall-parallel components with one ν_t).
+//! Time: BDF2 (variable step, L-stable: the near-wall nodes have
 //! νΔt/Δy² ~ 10², where Crank–Nicolson rings), Euler on the first step; ν_t lagged one step.
 //!
 //! The stress enters the resolved momentum as −τ_w S_f/(ρ V_f) in the explicit right-hand
@@ -78,7 +86,16 @@ pub struct WallModel {
     /// Deficit profiles v = U_e − u_rel at t^n and t^{n−1}, `NODES` per column [m/s].
     pub v: Vec<f64>,
     pub v_prev: Vec<f64>,
+    /// Per column, the columns of the other two components (in the order c + 1, c + 2) at the
+    /// four faces around its face centre, `NONE` where that face has no column: where the
+    /// rest of the wall stress vector is read for the eddy viscosity's u_τ.
+    partners: Vec<[[u32; 4]; 2]>,
+    /// Work space of `advance`: every column's τ_w/ρ at t^n (built from the state).
+    tau_work: Vec<f64>,
 }
+
+/// No partner column at that face.
+const NONE: u32 = u32::MAX;
 
 /// Node positions of a column, fractions of its height.
 fn stretched_nodes() -> [f64; NODES] {
@@ -92,7 +109,14 @@ impl WallModel {
     /// n_dir the wall normal's component along the link (from the signed distances at the
     /// link's ends): over a plane wall the links along `dir` number |n_dir| per cell area, so
     /// Σ S_l is the wall area for every component.
-    pub fn new(mask: &Mask, pivot: [f64; 3], nu: f64, layer: WallLayer) -> Self {
+    /// `stride`: the padded layout's strides (grid.rs), to find each column's partners.
+    pub fn new(
+        mask: &Mask,
+        stride: [usize; 3],
+        pivot: [f64; 3],
+        nu: f64,
+        layer: WallLayer,
+    ) -> Self {
         let mut columns: Vec<Column> = Vec::new();
         let links = mask.crossing_links();
         let mut i = 0;
@@ -126,7 +150,10 @@ impl WallModel {
             }
         }
         let n = columns.len() * NODES;
+        let partners = partner_columns(&columns, stride);
         Self {
+            tau_work: vec![0.0; columns.len()],
+            partners,
             columns,
             layer,
             nu,
@@ -134,6 +161,24 @@ impl WallModel {
             v: vec![0.0; n],
             v_prev: vec![0.0; n],
         }
+    }
+
+    /// u_τ of column c from the stresses `tau` of all columns: |τ_w/ρ|^{1/2} with the column's
+    /// own component and, for each other component, the mean over its partner columns.
+    fn friction_velocity(&self, c: usize, tau: &[f64]) -> f64 {
+        let mut t2 = tau[c] * tau[c];
+        for group in &self.partners[c] {
+            let (mut sum, mut count) = (0.0, 0usize);
+            for &p in group.iter().filter(|&&p| p != NONE) {
+                sum += tau[p as usize];
+                count += 1;
+            }
+            if count > 0 {
+                let m = sum / count as f64;
+                t2 += m * m;
+            }
+        }
+        t2.sqrt().sqrt()
     }
 
     /// τ_w/ρ of column c at t^n [m²/s²] (along the column's component, on the body).
@@ -184,9 +229,18 @@ impl WallModel {
         dt: f64,
         dt_prev: Option<f64>,
     ) {
+        // Every column's stress at t^n first: the partners' must not be the new ones.
+        let mut tau = std::mem::take(&mut self.tau_work);
+        for (c, t) in tau.iter_mut().enumerate() {
+            *t = self.stress_of(c, &self.v);
+        }
         for c in 0..self.columns.len() {
             let col = &self.columns[c];
             let u_e = u[col.comp][col.padded] - rigid_velocity(v_body, col.x_face, pivot, col.comp);
+            let u_tau = match self.layer {
+                WallLayer::MixingLength => self.friction_velocity(c, &tau),
+                WallLayer::Laminar => 0.0,
+            };
             let h = col.height;
             let y = self.eta.map(|e| e * h);
             let range = c * NODES..(c + 1) * NODES;
@@ -197,13 +251,44 @@ impl WallModel {
                 u_e,
                 self.nu,
                 self.layer,
+                u_tau,
                 dt,
                 dt_prev,
             );
             self.v_prev[range.clone()].copy_from_slice(&self.v[range.clone()]);
             self.v[range].copy_from_slice(&new);
         }
+        self.tau_work = tau;
     }
+}
+
+/// For each column of component c at padded face p, the columns of component c' ≠ c at the
+/// four c'-faces nearest its centre: c'-face q sits at the centre of cell q along c and on
+/// the edge q along c', the c-face at the edge p along c and the centre of cell p along c',
+/// so q ∈ p + {0, −stride[c]} + {0, +stride[c']} (the usual staggered neighbours).
+fn partner_columns(columns: &[Column], stride: [usize; 3]) -> Vec<[[u32; 4]; 2]> {
+    let index: std::collections::HashMap<(usize, usize), u32> = columns
+        .iter()
+        .enumerate()
+        .map(|(i, c)| ((c.comp, c.padded), i as u32))
+        .collect();
+    columns
+        .iter()
+        .map(|col| {
+            let c = col.comp;
+            std::array::from_fn(|g| {
+                let other = (c + 1 + g) % 3;
+                let mut found = [NONE; 4];
+                for (slot, (back, up)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+                    let q = (col.padded + up * stride[other]).checked_sub(back * stride[c]);
+                    if let Some(&i) = q.and_then(|q| index.get(&(other, q))) {
+                        found[slot] = i;
+                    }
+                }
+                found
+            })
+        })
+        .collect()
 }
 
 /// ∂v/∂y at y = 0, second order one-sided on the first three (unequal) spacings.
@@ -214,7 +299,8 @@ fn wall_gradient(y: &[f64; NODES], v: &[f64]) -> f64 {
 }
 
 /// One implicit step of a column: BDF2 (Euler without `dt_prev`) of ∂v/∂t = ∂_y(ν_e ∂_y v) on
-/// nodes `y`, v(0) = `u_wall`, v(y_N) = 0, ν_e = ν + ν_t with ν_t from the old profile.
+/// nodes `y`, v(0) = `u_wall`, v(y_N) = 0, ν_e = ν + ν_t with ν_t from the friction velocity
+/// `u_tau` of the wall stress at t^n (unused by the laminar layer).
 #[allow(clippy::too_many_arguments)]
 fn step_column(
     y: &[f64; NODES],
@@ -223,6 +309,7 @@ fn step_column(
     u_wall: f64,
     nu: f64,
     layer: WallLayer,
+    u_tau: f64,
     dt: f64,
     dt_prev: Option<f64>,
 ) -> [f64; NODES] {
@@ -236,7 +323,6 @@ fn step_column(
     // Effective viscosity at the mid-points k+½, k = 0..N−1.
     let mut nu_mid = [nu; INTERVALS];
     if layer == WallLayer::MixingLength {
-        let u_tau = (nu * wall_gradient(y, v).abs()).sqrt();
         for (k, nm) in nu_mid.iter_mut().enumerate() {
             let ym = 0.5 * (y[k] + y[k + 1]);
             let damping = 1.0 - (-ym * u_tau / (nu * A_PLUS)).exp();
@@ -295,6 +381,8 @@ mod tests {
             }
         }
         fn step(&mut self, u_wall: f64, nu: f64, layer: WallLayer, dt: f64) {
+            // A lone column: the whole wall stress is its own.
+            let u_tau = self.stress(nu).abs().sqrt();
             let new = step_column(
                 &self.y,
                 &self.v,
@@ -302,6 +390,7 @@ mod tests {
                 u_wall,
                 nu,
                 layer,
+                u_tau,
                 dt,
                 self.dt_prev,
             );

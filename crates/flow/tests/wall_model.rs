@@ -257,3 +257,56 @@ fn wall_model_restart_and_threads_are_bit_exact() {
     assert_eq!(s1, s2);
     assert!(u1.iter().zip(&u2).all(|(x, y)| x.to_bits() == y.to_bits()));
 }
+
+/// Friction force of the sphere under the mixing-length wall model after a steady tow at
+/// U = 1 m/s in the direction (cos ψ, sin ψ, 0) for 1.25 s (half domain, mirror z = 0).
+fn tow_friction(psi: f64) -> [f64; 3] {
+    let mut cfg = common::sphere(12.0, 1.0e-6, Wall::Model(WallLayer::MixingLength));
+    cfg.grid.symmetry = [false, false, true];
+    let h = cfg.grid.h;
+    let mut sim = Simulation::new(cfg).unwrap();
+    let dt = 0.25 * h;
+    let v = [psi.cos(), psi.sin(), 0.0, 0.0, 0.0, 0.0];
+    let mut friction = [0.0; 3];
+    for _ in 0..60 {
+        let info = sim.step_prescribed(dt, v).unwrap();
+        let fp = sim.pressure_force();
+        friction = [0, 1, 2].map(|d| info.force[d] - fp[d]);
+    }
+    friction
+}
+
+/// A sphere has no preferred direction, so the wall friction of a tow along x and along the
+/// grid's diagonal must agree: the columns are Cartesian components of one layer, and the
+/// eddy viscosity of each takes the friction velocity of the whole stress vector. Formed from
+/// each component's own stress (as it once was), the layer is nonlinear in the slip's
+/// direction: along the diagonal each component carries 1/√2 of the slip and, at y⁺ ~ 10³,
+/// about (1/√2)^1.8 of the stress instead of 1/√2 of it, and the diagonal tow read 17.5 %
+/// less friction than the axial one (this test at 12 cells/D; −1.26 % now).
+#[test]
+fn the_wall_friction_does_not_depend_on_the_direction_of_the_slip() {
+    let along_x = tow_friction(0.0);
+    let diagonal = tow_friction(PI / 4.0);
+    let mag = |f: [f64; 3]| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+    let rel = mag(diagonal) / mag(along_x) - 1.0;
+    // Direction: anti-parallel to the motion, by the grid's mirror symmetry x ↔ y, up to the
+    // passes' summation orders, which are not symmetric in x and y (measured 1.3e-8; 2.9e-9
+    // with the per-component eddy viscosity).
+    let skew = (diagonal[0] - diagonal[1]).abs() / mag(diagonal);
+    eprintln!(
+        "friction along x {along_x:?}, along the diagonal {diagonal:?}: magnitude {:+.2} %, skew {skew:.1e}",
+        100.0 * rel
+    );
+    assert!(along_x[0] < 0.0 && diagonal[0] < 0.0 && diagonal[1] < 0.0);
+    assert!(
+        skew < 1e-6,
+        "the diagonal tow's friction is not along the diagonal"
+    );
+    // What remains is the grid's anisotropy at 12 cells/D: the links sample the surface
+    // along grid lines, and a column's partners are read h/2 away from it (the wall area
+    // alone is exact to 0.3 % at 16 cells/D, above). 3 % is allowed.
+    assert!(
+        rel.abs() < 0.03,
+        "diagonal against axial friction: {rel:+.4}"
+    );
+}
