@@ -135,7 +135,15 @@ enum Command {
     },
     /// Check a tow case and print its grid, time step, Reynolds number and warnings; run
     /// nothing.
-    Check { case: PathBuf },
+    Check {
+        case: PathBuf,
+        /// Drift angle β [deg], replacing the case's (as `tow --beta`)
+        #[arg(long, allow_hyphen_values = true)]
+        beta: Option<f64>,
+        /// Angle of attack α [deg], replacing the case's (as `tow --alpha`)
+        #[arg(long, allow_hyphen_values = true)]
+        alpha: Option<f64>,
+    },
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -219,8 +227,8 @@ fn reference_pair(r: Option<&[f64]>) -> anyhow::Result<Option<(f64, f64)>> {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Check { case } => {
-            let (case, setup) = load(&case, None, None)?;
+        Command::Check { case, beta, alpha } => {
+            let (case, setup) = load(&case, alpha, beta)?;
             let g = &setup.flow.grid;
             let e = addmass::limits::estimate_grid(g);
             println!(

@@ -256,3 +256,47 @@ fn shipped_tow_cases_check() {
     }
     assert!(n >= 1, "no tow cases in {}", dir.display());
 }
+
+/// `check --beta` checks the drift case a `tow --beta` would run: the y = 0 mirror goes (the
+/// grid doubles), and an angle out of range is refused by name.
+#[test]
+fn check_takes_the_angles_of_tow() {
+    let dir = tmp("check-beta");
+    let case = GOOD.replace("beta_deg: 5.0", "beta_deg: 0.0").replace(
+        "symmetry: (false, false, true)",
+        "symmetry: (false, true, true)",
+    );
+    let p = write_case(&dir, &case);
+    let cells = |args: &[&str]| {
+        let out = Command::new(bin())
+            .arg("check")
+            .arg(&p)
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        let n: f64 = text
+            .split(" cells")
+            .next()
+            .and_then(|s| s.rsplit("= ").next())
+            .and_then(|s| s.trim().parse().ok())
+            .unwrap_or_else(|| panic!("no cell count in {text}"));
+        (n, text)
+    };
+    let (straight, _) = cells(&[]);
+    let (drift, text) = cells(&["--beta", "6"]);
+    assert!(text.contains("β = 6°"), "{text}");
+    assert_eq!(drift, 2.0 * straight, "{text}");
+    let out = Command::new(bin())
+        .args(["check", "--beta", "60"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("beta"));
+}
