@@ -7,6 +7,7 @@
 //! non-zero when any case is outside its tolerance or fails to run.
 
 mod matrix_rows;
+mod tow_rows;
 
 use addmass::case::{Case, Resolution};
 use addmass::{run_case, studies, CaseRun, Solver};
@@ -391,6 +392,9 @@ const MATRIX_ROWS: [&str; 3] = [
     "REMUS STL round trip",
 ];
 
+/// The steady-tow rows of the full tier (issue 9), by name.
+const TOW_ROWS: [&str; 1] = ["SUBOFF resistance"];
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let start = Instant::now();
@@ -408,6 +412,7 @@ fn main() -> ExitCode {
     let matrix_selected = cli.tier == Tier::Full
         && MATRIX_ROWS
             .iter()
+            .chain(TOW_ROWS.iter())
             .any(|n| cli.only.as_ref().is_none_or(|o| n.contains(o.as_str())));
     if selected.is_empty() && !matrix_selected {
         eprintln!(
@@ -419,7 +424,12 @@ fn main() -> ExitCode {
                 .map(|d| format!("\"{}\"", d.name))
                 .collect::<Vec<_>>()
                 .join(", "),
-            MATRIX_ROWS.map(|n| format!("\"{n}\"")).join(", ")
+            MATRIX_ROWS
+                .iter()
+                .chain(TOW_ROWS.iter())
+                .map(|n| format!("\"{n}\""))
+                .collect::<Vec<_>>()
+                .join(", ")
         );
         return ExitCode::FAILURE;
     }
@@ -493,9 +503,41 @@ fn main() -> ExitCode {
             }
         }
     }
+    // The steady-tow rows (issue 9), full tier only.
+    let mut tow_rows = Vec::new();
+    let mut tow_failed = Vec::new();
+    if cli.tier == Tier::Full
+        && cli
+            .only
+            .as_ref()
+            .is_none_or(|o| TOW_ROWS[0].contains(o.as_str()))
+    {
+        eprintln!("== {} (tow)", TOW_ROWS[0]);
+        // The issue's 10 % on the resistance; the estimate's own uncertainty (a friction line
+        // and a form factor, not a measurement) is a few per cent of it.
+        match tow_rows::suboff_resistance(&configs_dir(), &cli.out, 0.10) {
+            Ok(r) => {
+                eprintln!(
+                    "   R {:.2} N against {:.2} N ({:+.2} %) in {:.0} s",
+                    r.value,
+                    r.reference,
+                    100.0 * r.error,
+                    r.wall_s
+                );
+                tow_rows.push(r);
+            }
+            Err(e) => {
+                eprintln!("   failed: {e:#}");
+                tow_failed.push((TOW_ROWS[0].to_string(), format!("{e:#}")));
+            }
+        }
+    }
     let mut md = table(&rows, &failed, cli.tier, start.elapsed().as_secs_f64());
     if !matrix_rows.is_empty() || !matrix_failed.is_empty() {
         md.push_str(&matrix_rows::table(&matrix_rows, &matrix_failed));
+    }
+    if !tow_rows.is_empty() || !tow_failed.is_empty() {
+        md.push_str(&tow_rows::table(&tow_rows, &tow_failed));
     }
     print!("{md}");
     let path = cli
@@ -511,6 +553,11 @@ fn main() -> ExitCode {
         failed.push((r.name.clone(), "out of tolerance".into()));
     }
     failed.extend(matrix_failed);
+    for r in tow_rows.iter().filter(|r| !r.passed()) {
+        eprintln!("OUT OF TOLERANCE: {}", r.name);
+        failed.push((r.name.clone(), "out of tolerance".into()));
+    }
+    failed.extend(tow_failed);
     if !failed.is_empty() || !bad.is_empty() {
         for r in bad {
             eprintln!(
