@@ -149,7 +149,7 @@ pub fn report(case: &Case, setup: &Setup, vtk: Option<&Path>) -> anyhow::Result<
         2.0 * setup.half_extent.iter().copied().fold(f64::INFINITY, f64::min) / g.h,
         sim.cells(),
         g.symmetry,
-        sim.flow().mask.cut_cells
+        sim.mask().cut_cells
     )?;
     if let Some(path) = vtk {
         sim.write_vtk(path)

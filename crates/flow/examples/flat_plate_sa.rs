@@ -90,7 +90,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if sim.time() >= next_report {
             next_report += 0.1 * t_end * l / u;
-            let max_nt = sim.flow().sa.as_ref().map_or(0.0, |s| s.max_nu_tilde());
+            let max_nt = sim
+                .nu_tilde()
+                .map_or(0.0, flow::spalart_allmaras::SpalartAllmaras::max_nu_tilde);
             println!(
                 "t = {:5.2}  C_F(long faces) = {:.5}  C_D,pressure = {:.5}  max ν̃/ν = {:.0}  Δt = {:.2e}  {:.0} s",
                 sim.time(),
@@ -104,14 +106,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     // The wall model's view at the end: slip U_e = u_f − U and τ_w on the x-shear columns of
     // the long faces (those whose face centre lies within the plate's length and span).
-    if let Some(wm) = &sim.flow().wall_model {
+    if let (Some(wm), Some(profiles)) = (sim.wall_model(), sim.wall_profiles()) {
         let (mut n_c, mut slip, mut tau, mut height) = (0.0, 0.0, 0.0, 0.0);
         for (c, col) in wm.columns.iter().enumerate() {
             let x = col.x_face;
             if col.comp == 0 && x[0].abs() < 0.5 * l && x[1] < 0.5 * b && x[2] > 0.5 * t {
                 n_c += 1.0;
-                slip += sim.flow().u[0][col.padded] - u;
-                tau += wm.stress(c);
+                slip += sim.velocity()[0][col.padded] - u;
+                tau += wm.stress(profiles, c);
                 height += col.height;
             }
         }
@@ -138,7 +140,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 format!(
                     "{:.3}:{:.3}",
                     g.centre[2][kp],
-                    sim.flow().u[0][g.at(ip, jp, kp)]
+                    sim.velocity()[0][g.at(ip, jp, kp)]
                 )
             })
             .collect();

@@ -6,7 +6,14 @@
 //! columns, bit 1: the Spalart–Allmaras ν̃, which follows the other fields), so that a file
 //! of another closure or wall is refused by name. Formats 3 and 4 (no ν̃) are still read for
 //! cases without Spalart–Allmaras. ν_t is derived from ν̃ after the load (not saved).
+//!
+//! Writer and reader take the flow's [`State`] as a whole: its scalars (`State::scalars`)
+//! and its arrays in one fixed order (`State::arrays`, `State::arrays_mut`, one list), so a
+//! field added to the state is saved and loaded alike. Layout (format 5): magic, grid size
+//! (3 × u64), flags (u64), steps (u64), 32 scalars (f64), the array count (u64), then per
+//! array its length (u64) and values (f64).
 
+use crate::flow::{State, STATE_SCALARS};
 use crate::simulation::Simulation;
 use crate::FlowError;
 use std::path::Path;
@@ -35,22 +42,22 @@ fn describe(flags: u64) -> String {
 }
 
 pub fn save(sim: &Simulation, path: &Path) -> std::io::Result<()> {
-    let (state, time, steps, dt_prev, force, fields) = sim.checkpoint_view();
+    casefile::write_atomic(path, &encode(sim.grid().n, sim.checkpoint_state()))
+}
+
+/// The bytes of a format-5 checkpoint of `state` on a grid of `n` cells.
+fn encode(n: [usize; 3], state: &State) -> Vec<u8> {
     let mut out: Vec<u8> = Vec::new();
     out.extend_from_slice(MAGIC);
-    for n in sim.grid().n {
+    for n in n {
         out.extend_from_slice(&(n as u64).to_le_bytes());
     }
-    out.extend_from_slice(&sim.checkpoint_flags().to_le_bytes());
-    out.extend_from_slice(&steps.to_le_bytes());
-    let mut scalars = vec![time, dt_prev.unwrap_or(f64::NAN)];
-    scalars.extend_from_slice(&state.q);
-    scalars.extend_from_slice(&state.v);
-    scalars.extend_from_slice(&state.a);
-    scalars.extend_from_slice(&force);
-    for x in scalars {
+    out.extend_from_slice(&state.flags().to_le_bytes());
+    out.extend_from_slice(&state.steps.to_le_bytes());
+    for x in state.scalars() {
         out.extend_from_slice(&x.to_le_bytes());
     }
+    let fields = state.arrays();
     out.extend_from_slice(&(fields.len() as u64).to_le_bytes());
     for f in fields {
         out.extend_from_slice(&(f.len() as u64).to_le_bytes());
@@ -58,7 +65,7 @@ pub fn save(sim: &Simulation, path: &Path) -> std::io::Result<()> {
             out.extend_from_slice(&x.to_le_bytes());
         }
     }
-    casefile::write_atomic(path, &out)
+    out
 }
 
 fn bad(msg: &str) -> FlowError {
@@ -94,20 +101,26 @@ impl Reader<'_> {
 
 pub fn load(sim: &mut Simulation, path: &Path) -> Result<(), FlowError> {
     let bytes = std::fs::read(path)?;
-    let mut r = Reader {
-        bytes: &bytes,
-        pos: 0,
-    };
+    let n = sim.grid().n;
+    decode(&bytes, n, sim.checkpoint_state_mut())?;
+    sim.after_load();
+    Ok(())
+}
+
+/// Read a checkpoint of formats 3–5 into `state` (sized for the case: its arrays give the
+/// count and lengths the file must have). On an error `state` may be partly overwritten.
+fn decode(bytes: &[u8], n: [usize; 3], state: &mut State) -> Result<(), FlowError> {
+    let mut r = Reader { bytes, pos: 0 };
     let magic = r.take8()?;
     if &magic != MAGIC && &magic != MAGIC_4 && &magic != MAGIC_3 {
         return Err(bad("not a flow checkpoint"));
     }
-    for n in sim.grid().n {
+    for n in n {
         if r.u64()? as usize != n {
             return Err(bad("checkpoint grid differs from the case's grid"));
         }
     }
-    let want = sim.checkpoint_flags();
+    let want = state.flags();
     if &magic == MAGIC {
         let have = r.u64()?;
         if have != want {
@@ -123,16 +136,16 @@ pub fn load(sim: &mut Simulation, path: &Path) -> Result<(), FlowError> {
         ));
     }
     let steps = r.u64()?;
-    let mut scalars = [0.0; 32];
+    let mut scalars = [0.0; STATE_SCALARS];
     for s in scalars.iter_mut() {
         *s = r.f64()?;
     }
     let nfields = r.u64()? as usize;
-    let parts = sim.checkpoint_parts();
-    if nfields != parts.fields.len() {
+    let fields = state.arrays_mut();
+    if nfields != fields.len() {
         return Err(bad("checkpoint field count differs"));
     }
-    for f in parts.fields {
+    for f in fields {
         if r.u64()? as usize != f.len() {
             return Err(bad("checkpoint field length differs"));
         }
@@ -140,18 +153,72 @@ pub fn load(sim: &mut Simulation, path: &Path) -> Result<(), FlowError> {
             *x = r.f64()?;
         }
     }
-    *parts.steps = steps;
-    *parts.time = scalars[0];
-    *parts.dt_prev = if scalars[1].is_nan() {
-        None
-    } else {
-        Some(scalars[1])
-    };
-    parts.state.q.copy_from_slice(&scalars[2..8]);
-    parts.state.v.copy_from_slice(&scalars[8..14]);
-    parts.state.a.copy_from_slice(&scalars[14..20]);
-    parts.force.copy_from_slice(&scalars[20..26]);
-    parts.force_pressure.copy_from_slice(&scalars[26..32]);
-    sim.after_load();
+    state.steps = steps;
+    state.set_scalars(&scalars);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wallmodel::Profiles;
+    use crate::BodyState;
+
+    /// A state of the given shape filled from a pseudo-random stream (finite values, so that
+    /// `==` compares bits but for the sign of zero, which the stream does not produce).
+    fn state(len: usize, cells: usize, wall: usize, sa: bool, seed: u64) -> State {
+        let mut seed = seed;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 + 0.5
+        };
+        let mut v = |n: usize| (0..n).map(|_| rnd()).collect::<Vec<f64>>();
+        State {
+            u: [v(len), v(len), v(len)],
+            rhs_prev: [v(len), v(len), v(len)],
+            p: v(cells),
+            p_solve: v(cells),
+            wall: (wall > 0).then(|| Profiles {
+                v: v(wall),
+                v_prev: v(wall),
+            }),
+            nu_tilde: sa.then(|| v(len)),
+            body: BodyState {
+                q: std::array::from_fn(|i| i as f64 + 0.25),
+                v: std::array::from_fn(|i| i as f64 - 0.75),
+                a: std::array::from_fn(|i| 2.0 * i as f64 + 0.125),
+            },
+            time: 1.375,
+            steps: 17,
+            dt_prev: Some(0.0625),
+            force: std::array::from_fn(|i| 10.0 * i as f64 + 0.5),
+            force_pressure: std::array::from_fn(|i| -(i as f64) - 0.5),
+        }
+    }
+
+    /// Every part of the state comes back from its checkpoint bytes, for each combination of
+    /// the optional arrays; a state of another closure or wall is refused.
+    #[test]
+    fn the_state_round_trips_whole() {
+        let n = [3, 2, 2];
+        for (wall, sa) in [(0, false), (41 * 3, false), (0, true), (41 * 2, true)] {
+            let a = state(300, 12, wall, sa, 5);
+            let bytes = encode(n, &a);
+            let mut b = state(300, 12, wall, sa, 6);
+            b.dt_prev = None;
+            assert_ne!(a, b);
+            decode(&bytes, n, &mut b).unwrap();
+            assert_eq!(a, b, "wall {wall}, sa {sa}");
+            let mut other = state(300, 12, if wall > 0 { 0 } else { 41 }, sa, 7);
+            assert!(decode(&bytes, n, &mut other).is_err());
+        }
+        // No Δt yet (before the first step) is written as NaN and read back as None.
+        let mut a = state(300, 12, 0, false, 8);
+        a.dt_prev = None;
+        let mut b = state(300, 12, 0, false, 9);
+        decode(&encode(n, &a), n, &mut b).unwrap();
+        assert_eq!(a, b);
+    }
 }

@@ -1,4 +1,4 @@
-//! The flow state on the grid and the momentum predictor.
+//! The solver's data and the momentum predictor.
 //!
 //! Unknowns: the absolute fluid velocity in body-frame components on the faces (u_d on the
 //! d-faces), the pressure on the cells. One step (team brief):
@@ -11,149 +11,286 @@
 //! followed by the projection (projection.rs). Under no-slip the stencil links that reach into
 //! the body are replaced by the wall at its true distance (wall links of mask.rs), treated
 //! point-implicitly so that a wall close to a node costs no stability.
+//!
+//! The data fall in three parts, by lifetime: [`Setup`] is built once from the case and never
+//! changed by a step; [`State`] is what a step advances, all of it and nothing else is
+//! checkpointed; [`Workspace`] holds arrays a step overwrites before it reads them.
 
 use crate::convection::{self, Frame};
 use crate::diffusion;
+use crate::ghost::SlipGhosts;
 use crate::grid::{Grid, Side, PAD};
 use crate::mask::{rigid_velocity, Mask};
 use crate::par;
+use crate::poisson::Poisson;
+use crate::spalart_allmaras::SpalartAllmaras;
+use crate::wallmodel::{Profiles, WallModel};
+use crate::BodyState;
 
-/// Velocity, pressure and work arrays of one flow.
-#[derive(Clone)]
-pub struct Flow {
+/// What is built once from the case: the grid, the mask, the constants, the Poisson operator
+/// and its multigrid hierarchy, the slip-wall ghost stencils, the wall-model columns and the
+/// Spalart–Allmaras wall distance. A step reads it and never changes it (the Poisson solver's
+/// own scratch vectors and the unit pressures, built on first use, aside), so it is not
+/// checkpointed: a resumed run rebuilds it from the case, deterministically, to the bit.
+pub(crate) struct Setup {
     pub grid: Grid,
     pub mask: Mask,
     pub pivot: [f64; 3],
     pub rho: f64,
     pub nu: f64,
-    /// Smagorinsky constant, `None` for laminar flow.
+    /// Smagorinsky constant, `None` for laminar flow and Spalart–Allmaras.
     pub cs: Option<f64>,
     /// No-slip (wall links carry the wall stress) or free-slip (they carry none).
     pub no_slip: bool,
-    /// Velocity per component, padded layout.
+    /// Slip-wall ghost values for the convective stencils (free slip and the wall model;
+    /// ghost.rs), None under no-slip.
+    pub slip_ghosts: Option<SlipGhosts>,
+    /// Wall-model columns (`Wall::Model`), None otherwise; their profiles are in the state.
+    pub wall_model: Option<WallModel>,
+    /// Spalart–Allmaras set-up (`Turbulence::SpalartAllmaras`), None otherwise; ν̃ is in the
+    /// state.
+    pub sa: Option<SpalartAllmaras>,
+    /// The pressure Poisson operator D_β G and its multigrid hierarchy.
+    pub poisson: Poisson,
+    /// L⁻¹ g_j per DOF, computed when first needed (free DOFs and added mass only): derived
+    /// from the grid and mask alone.
+    pub unit_p: [Option<Vec<f64>>; 6],
+    /// Whole-body factor per force component under the mirror planes (0: cancels).
+    pub sym_factor: [f64; 6],
+}
+
+/// What a step advances: everything the next step reads that the set-up does not give, and
+/// nothing it could rebuild. The checkpoint writes and reads this struct as a whole
+/// (checkpoint.rs), so a run resumed from it continues bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct State {
+    /// Velocity u^n per component, padded layout.
     pub u: [Vec<f64>; 3],
+    /// R^{n−1}, the AB2 history.
+    pub rhs_prev: [Vec<f64>; 3],
+    /// Pressure at the cells, Poisson (unpadded) layout: the solver writes it, warm-started
+    /// from the last step's, and the projection reads it in place.
+    pub p: Vec<f64>,
+    /// p_0 of the last free step (the pressure with the free velocities set to zero): the
+    /// warm start of the next free step's solve.
+    pub p_solve: Vec<f64>,
+    /// Wall-model column profiles at t^n and t^{n−1} (`Wall::Model`), None otherwise.
+    pub wall: Option<Profiles>,
+    /// Spalart–Allmaras ν̃ at the cells (padded, ghosts filled), None without it.
+    pub nu_tilde: Option<Vec<f64>>,
+    pub body: BodyState,
+    /// Simulated time [s].
+    pub time: f64,
+    pub steps: u64,
+    /// The last step's Δt (None before the first: it takes Euler).
+    pub dt_prev: Option<f64>,
+    /// Fluid force and moment of the last step (whole body), and its pressure part.
+    pub force: [f64; 6],
+    pub force_pressure: [f64; 6],
+}
+
+/// The checkpointed arrays of a [`State`] in their file order, as shared (`&`) or mutable
+/// (`&mut`) references: one list for the writer and the reader, so that an array cannot be
+/// saved and not loaded, or the other way round. The order is format 5's (checkpoint.rs):
+/// u, R^{n−1}, p, p_0, then the wall-model profiles (t^n, t^{n−1}), then ν̃.
+macro_rules! state_arrays {
+    ($state:expr, $($r:tt)+) => {{
+        let s = $state;
+        let [u0, u1, u2] = $($r)+ s.u;
+        let [r0, r1, r2] = $($r)+ s.rhs_prev;
+        let mut v = vec![u0, u1, u2, r0, r1, r2, $($r)+ s.p, $($r)+ s.p_solve];
+        if let Some(w) = $($r)+ s.wall {
+            v.push($($r)+ w.v);
+            v.push($($r)+ w.v_prev);
+        }
+        if let Some(nt) = $($r)+ s.nu_tilde {
+            v.push(nt);
+        }
+        v
+    }};
+}
+
+/// Number of scalars of [`State::scalars`].
+pub(crate) const STATE_SCALARS: usize = 32;
+
+impl State {
+    /// The state at rest before the first step, sized for `setup`.
+    pub fn new(setup: &Setup) -> Self {
+        let z = || vec![0.0; setup.grid.len];
+        let nc = setup.grid.cells();
+        Self {
+            u: [z(), z(), z()],
+            rhs_prev: [z(), z(), z()],
+            p: vec![0.0; nc],
+            p_solve: vec![0.0; nc],
+            wall: setup.wall_model.as_ref().map(WallModel::initial_profiles),
+            nu_tilde: setup
+                .sa
+                .as_ref()
+                .map(|sa| sa.initial_nu_tilde(&setup.grid, &setup.mask)),
+            body: BodyState::default(),
+            time: 0.0,
+            steps: 0,
+            dt_prev: None,
+            force: [0.0; 6],
+            force_pressure: [0.0; 6],
+        }
+    }
+
+    /// The arrays, in checkpoint order.
+    pub fn arrays(&self) -> Vec<&Vec<f64>> {
+        state_arrays!(self, &)
+    }
+
+    /// The arrays, in checkpoint order, to be filled.
+    pub fn arrays_mut(&mut self) -> Vec<&mut Vec<f64>> {
+        state_arrays!(self, &mut)
+    }
+
+    /// Which optional arrays the state holds: bit 0 the wall-model profiles, bit 1 ν̃.
+    pub fn flags(&self) -> u64 {
+        u64::from(self.wall.is_some()) | (u64::from(self.nu_tilde.is_some()) << 1)
+    }
+
+    /// The scalars in checkpoint order: t, Δt_prev (NaN: none), q, v, a, force, pressure
+    /// force. [`State::set_scalars`] is its inverse.
+    pub fn scalars(&self) -> [f64; STATE_SCALARS] {
+        let mut s = [0.0; STATE_SCALARS];
+        s[0] = self.time;
+        s[1] = self.dt_prev.unwrap_or(f64::NAN);
+        s[2..8].copy_from_slice(&self.body.q);
+        s[8..14].copy_from_slice(&self.body.v);
+        s[14..20].copy_from_slice(&self.body.a);
+        s[20..26].copy_from_slice(&self.force);
+        s[26..32].copy_from_slice(&self.force_pressure);
+        s
+    }
+
+    /// Set the scalars from [`State::scalars`]'s list.
+    pub fn set_scalars(&mut self, s: &[f64; STATE_SCALARS]) {
+        self.time = s[0];
+        self.dt_prev = if s[1].is_nan() { None } else { Some(s[1]) };
+        self.body.q.copy_from_slice(&s[2..8]);
+        self.body.v.copy_from_slice(&s[8..14]);
+        self.body.a.copy_from_slice(&s[14..20]);
+        self.force.copy_from_slice(&s[20..26]);
+        self.force_pressure.copy_from_slice(&s[26..32]);
+    }
+}
+
+/// Scratch of a step: arrays it overwrites before it reads them, so that the step allocates
+/// nothing; neither set-up nor state (not checkpointed, no meaning between steps). ν_t is
+/// derived: from u^n in each predictor (Smagorinsky) or from ν̃ whenever ν̃ changes
+/// (Spalart–Allmaras, also after a checkpoint load).
+pub(crate) struct Workspace {
     /// Predicted velocity u*.
     pub ustar: [Vec<f64>; 3],
-    /// R^n (being formed) and R^{n−1} (AB2 history).
+    /// R^n being formed (then swapped into the state's R^{n−1}).
     pub rhs: [Vec<f64>; 3],
-    pub rhs_prev: [Vec<f64>; 3],
-    /// Eddy viscosity at the cells (padded; empty when laminar). Smagorinsky: formed from u^n
-    /// in each predictor; Spalart–Allmaras: ν̃ f_v1, refreshed whenever ν̃ changes.
+    /// Eddy viscosity at the cells (padded; empty when laminar).
     pub nu_t: Vec<f64>,
-    /// Pressure at the cells, Poisson (unpadded) layout: the solver writes it and the
-    /// projection reads it in place.
-    pub p: Vec<f64>,
-    /// Wall-model columns (`Wall::Model`), None otherwise.
-    pub wall_model: Option<crate::wallmodel::WallModel>,
+    /// ν̃ⁿ⁺¹ being formed (Spalart–Allmaras; empty otherwise).
+    pub nu_tilde_next: Vec<f64>,
     /// Load on the body of the last predictor's wall-model term (force, moment about the
     /// pivot; body axes; this grid's part, no symmetry factor).
     pub wall_load: [f64; 6],
-    /// Slip-wall ghost values for the convective stencils (free slip and the wall model;
-    /// ghost.rs), None under no-slip.
-    pub slip_ghosts: Option<crate::ghost::SlipGhosts>,
-    /// Spalart–Allmaras state (`Turbulence::SpalartAllmaras`), None otherwise.
-    pub sa: Option<crate::spalart_allmaras::SpalartAllmaras>,
+    /// Poisson right-hand side.
+    pub rhs_p: Vec<f64>,
+    /// Per-plane partial maxima of the step's scans (`par::max_planes`).
+    pub partials: Vec<(f64, usize)>,
 }
 
-impl Flow {
-    pub fn new(
-        grid: Grid,
-        mask: Mask,
-        pivot: [f64; 3],
-        rho: f64,
-        nu: f64,
-        cs: Option<f64>,
-        no_slip: bool,
-    ) -> Self {
-        let z = || vec![0.0; grid.len];
-        let nu_t = if cs.is_some() { z() } else { Vec::new() };
-        Self {
-            u: [z(), z(), z()],
+impl Workspace {
+    /// Sized for `setup`; ν_t = ν̃ f_v1 of `state` under Spalart–Allmaras.
+    pub fn new(setup: &Setup, state: &State) -> Self {
+        let g = &setup.grid;
+        let z = || vec![0.0; g.len];
+        let mut work = Self {
             ustar: [z(), z(), z()],
             rhs: [z(), z(), z()],
-            rhs_prev: [z(), z(), z()],
-            p: vec![0.0; grid.cells()],
-            nu_t,
-            grid,
-            mask,
-            pivot,
-            rho,
-            nu,
-            cs,
-            no_slip,
-            wall_model: None,
+            nu_t: if setup.cs.is_some() || setup.sa.is_some() {
+                z()
+            } else {
+                Vec::new()
+            },
+            nu_tilde_next: state.nu_tilde.clone().unwrap_or_default(),
             wall_load: [0.0; 6],
-            slip_ghosts: None,
-            sa: None,
-        }
+            rhs_p: vec![0.0; g.cells()],
+            partials: vec![(0.0, 0); g.dim[2]],
+        };
+        work.refresh_eddy_viscosity(setup, state);
+        work
     }
 
-    /// Set the rigid faces of `field` to the rigid velocity v.
-    pub fn set_rigid(mask: &Mask, pivot: [f64; 3], v: &[f64; 6], field: &mut [Vec<f64>; 3]) {
-        for d in 0..3 {
-            for r in &mask.rigid[d] {
-                field[d][r.padded] = rigid_velocity(v, r.x, pivot, d);
-            }
+    /// Under Spalart–Allmaras ν_t = ν̃ f_v1 from the state's ν̃ (nothing otherwise).
+    pub fn refresh_eddy_viscosity(&mut self, setup: &Setup, state: &State) {
+        if let (Some(sa), Some(nt)) = (&setup.sa, &state.nu_tilde) {
+            sa.eddy_viscosity(nt, &mut self.nu_t);
         }
     }
+}
 
-    /// Fill the ghost layers of u (symmetry: mirror; far field: still fluid).
-    pub fn fill_ghosts(grid: &Grid, u: &mut [Vec<f64>; 3]) {
-        for dir in 0..3 {
-            let n = grid.n[dir];
-            let sdir = grid.stride[dir];
-            let (a, b) = ((dir + 1) % 3, (dir + 2) % 3);
-            for comp in 0..3 {
-                let field = &mut u[comp];
-                let normal = comp == dir;
-                for ib in 0..grid.dim[b] {
-                    for ia in 0..grid.dim[a] {
-                        let base = ia * grid.stride[a] + ib * grid.stride[b];
-                        let at = |i: usize| base + i * sdir;
-                        for (s, side) in grid.side[dir].iter().enumerate() {
-                            match (side, normal) {
-                                (Side::Symmetry, true) => {
-                                    let f0 = if s == 0 { PAD } else { PAD + n };
-                                    field[at(f0)] = 0.0;
-                                    for g in 1..=PAD {
-                                        let (gi, ii) = if s == 0 {
-                                            (f0 - g, f0 + g)
-                                        } else {
-                                            (f0 + g, f0 - g)
-                                        };
-                                        field[at(gi)] = -field[at(ii)];
-                                    }
+/// Set the rigid faces of `field` to the rigid velocity v.
+pub fn set_rigid(mask: &Mask, pivot: [f64; 3], v: &[f64; 6], field: &mut [Vec<f64>; 3]) {
+    for d in 0..3 {
+        for r in &mask.rigid[d] {
+            field[d][r.padded] = rigid_velocity(v, r.x, pivot, d);
+        }
+    }
+}
+
+/// Fill the ghost layers of u (symmetry: mirror; far field: still fluid). Each grid line
+/// along a direction is filled on its own: the order of the lines does not matter.
+pub fn fill_ghosts(grid: &Grid, u: &mut [Vec<f64>; 3]) {
+    for dir in 0..3 {
+        let n = grid.n[dir];
+        let sdir = grid.stride[dir];
+        for comp in 0..3 {
+            let field = &mut u[comp];
+            let normal = comp == dir;
+            for base in grid.line_starts(dir) {
+                let at = |i: usize| base + i * sdir;
+                for (s, side) in grid.side[dir].iter().enumerate() {
+                    match (side, normal) {
+                        (Side::Symmetry, true) => {
+                            let f0 = if s == 0 { PAD } else { PAD + n };
+                            field[at(f0)] = 0.0;
+                            for g in 1..=PAD {
+                                let (gi, ii) = if s == 0 {
+                                    (f0 - g, f0 + g)
+                                } else {
+                                    (f0 + g, f0 - g)
+                                };
+                                field[at(gi)] = -field[at(ii)];
+                            }
+                        }
+                        (Side::Symmetry, false) => {
+                            if s == 0 {
+                                for g in 1..=PAD {
+                                    field[at(PAD - g)] = field[at((PAD + g - 1).min(PAD + n - 1))];
                                 }
-                                (Side::Symmetry, false) => {
-                                    if s == 0 {
-                                        for g in 1..=PAD {
-                                            field[at(PAD - g)] =
-                                                field[at((PAD + g - 1).min(PAD + n - 1))];
-                                        }
-                                    } else {
-                                        // Ghost cells n, n+1 and the spare slot n+2.
-                                        for g in 1..=PAD + 1 {
-                                            let ii = (PAD + n).saturating_sub(g).max(PAD);
-                                            field[at(PAD + n - 1 + g)] = field[at(ii)];
-                                        }
-                                    }
+                            } else {
+                                // Ghost cells n, n+1 and the spare slot n+2.
+                                for g in 1..=PAD + 1 {
+                                    let ii = (PAD + n).saturating_sub(g).max(PAD);
+                                    field[at(PAD + n - 1 + g)] = field[at(ii)];
                                 }
-                                (Side::FarField, true) => {
-                                    for g in 1..=PAD {
-                                        let gi = if s == 0 { PAD - g } else { PAD + n + g };
-                                        field[at(gi)] = 0.0;
-                                    }
+                            }
+                        }
+                        (Side::FarField, true) => {
+                            for g in 1..=PAD {
+                                let gi = if s == 0 { PAD - g } else { PAD + n + g };
+                                field[at(gi)] = 0.0;
+                            }
+                        }
+                        (Side::FarField, false) => {
+                            if s == 0 {
+                                for g in 1..=PAD {
+                                    field[at(PAD - g)] = 0.0;
                                 }
-                                (Side::FarField, false) => {
-                                    if s == 0 {
-                                        for g in 1..=PAD {
-                                            field[at(PAD - g)] = 0.0;
-                                        }
-                                    } else {
-                                        for gi in PAD + n..grid.dim[dir] {
-                                            field[at(gi)] = 0.0;
-                                        }
-                                    }
+                            } else {
+                                for gi in PAD + n..grid.dim[dir] {
+                                    field[at(gi)] = 0.0;
                                 }
                             }
                         }
@@ -162,133 +299,136 @@ impl Flow {
             }
         }
     }
+}
 
-    /// Fill ghost cells of a cell field by copying the adjacent cell (eddy viscosity).
-    fn fill_cell_ghosts(grid: &Grid, c: &mut [f64]) {
-        for dir in 0..3 {
-            let n = grid.n[dir];
-            let sdir = grid.stride[dir];
-            let (a, b) = ((dir + 1) % 3, (dir + 2) % 3);
-            for ib in 0..grid.dim[b] {
-                for ia in 0..grid.dim[a] {
-                    let base = ia * grid.stride[a] + ib * grid.stride[b];
-                    for g in 0..PAD {
-                        c[base + g * sdir] = c[base + PAD * sdir];
-                    }
-                    for gi in PAD + n..grid.dim[dir] {
-                        c[base + gi * sdir] = c[base + (PAD + n - 1) * sdir];
-                    }
-                }
+/// Fill ghost cells of a cell field by copying the adjacent cell (eddy viscosity).
+fn fill_cell_ghosts(grid: &Grid, c: &mut [f64]) {
+    for dir in 0..3 {
+        let n = grid.n[dir];
+        let sdir = grid.stride[dir];
+        for base in grid.line_starts(dir) {
+            for g in 0..PAD {
+                c[base + g * sdir] = c[base + PAD * sdir];
+            }
+            for gi in PAD + n..grid.dim[dir] {
+                c[base + gi * sdir] = c[base + (PAD + n - 1) * sdir];
             }
         }
     }
+}
 
-    /// Momentum predictor: u* from u^n with AB2 (`dt_prev = None`: first step, Euler).
-    /// `frame` is the grid's rigid motion at t^n; `v_wall` the body velocity the no-slip wall
-    /// takes in the implicit wall term.
-    pub fn predict(&mut self, dt: f64, dt_prev: Option<f64>, frame: &Frame, v_wall: &[f64; 6]) {
-        Self::fill_ghosts(&self.grid, &mut self.u);
-        if let Some(gh) = &self.slip_ghosts {
-            gh.fill(&mut self.u, &frame.v, self.pivot);
-        }
-        let g = &self.grid;
-        let plane = g.stride[2];
-        if let Some(cs) = self.cs {
-            let u = &self.u;
-            par::for_planes(&mut self.nu_t, plane, PAD..PAD + g.n[2], |kp, out| {
-                diffusion::smagorinsky(g, u, cs, kp, out)
-            });
-            Self::fill_cell_ghosts(g, &mut self.nu_t);
-        }
-        // Empty unless a closure is on (Smagorinsky above, or Spalart–Allmaras).
-        let nu_t = if self.nu_t.is_empty() {
-            None
-        } else {
-            Some(&self.nu_t[..])
-        };
-        let (c_new, c_old) = match dt_prev {
-            Some(dtp) => {
-                let r = dt / dtp;
-                (1.0 + 0.5 * r, 0.5 * r)
-            }
-            None => (1.0, 0.0),
-        };
-        for d in 0..3 {
-            let hi = PAD + g.n[2] + usize::from(d == 2);
-            let u = &self.u;
-            let nu = self.nu;
-            par::for_planes(&mut self.rhs[d], plane, PAD..hi, |kp, out| {
-                out.iter_mut().for_each(|x| *x = 0.0);
-                convection::add(g, u, d, frame, kp, out);
-                if nu > 0.0 || nu_t.is_some() {
-                    diffusion::add(g, u, d, nu, nu_t, kp, out);
-                }
-            });
-        }
-        // No-slip: take the explicit links into the body out of R (they go implicit below).
-        // With an eddy viscosity the link is taken out with the coefficient the eddy form of
-        // diffusion.rs gave it (`eddy_link_viscosity`): the cell-centred ν + ν_t[face] would
-        // leave half of a normal link and most of a tangential one in R, a spurious wall
-        // stress under free slip and the wall model (with Spalart–Allmaras ν_t ~ 10³ ν there).
-        for l in &self.mask.wall_links {
-            let un = &self.u[l.comp];
-            let nu_l = match nu_t {
-                Some(nt) => eddy_link_viscosity(g, self.nu, nt, l),
-                None => self.nu,
-            };
-            let inner = un[(l.padded as isize + l.offset) as usize];
-            self.rhs[l.comp][l.padded] -=
-                nu_l * l.area_over_volume * (inner - un[l.padded]) / l.dist;
-        }
-        // Wall model: the modelled wall stress at t^n, explicit in R (AB2 like the rest).
-        if let Some(wm) = &self.wall_model {
-            self.wall_load = wm.add_source(&mut self.rhs, self.rho, c_new, c_old);
-        }
-        for d in 0..3 {
-            let hi = PAD + g.n[2] + usize::from(d == 2);
-            let (u, rhs, prev) = (&self.u[d], &self.rhs[d], &self.rhs_prev[d]);
-            par::for_planes(&mut self.ustar[d], plane, PAD..hi, |kp, out| {
-                let base = kp * plane;
-                let mut hi_ij = [PAD + g.n[0], PAD + g.n[1]];
-                if d < 2 {
-                    hi_ij[d] += 1;
-                }
-                for jp in PAD..hi_ij[1] {
-                    for ip in PAD..hi_ij[0] {
-                        let idx = g.at(ip, jp, kp);
-                        let pd = [ip, jp, kp][d];
-                        out[idx - base] = if g.on_symmetry_face(d, pd) {
-                            0.0
-                        } else {
-                            u[idx] + dt * (c_new * rhs[idx] - c_old * prev[idx])
-                        };
-                    }
-                }
-            });
-        }
-        // Point-implicit wall term: u*_f ← (u*_f + Δt Σ c_l u_wall) / (1 + Δt Σ c_l).
-        let links = if self.no_slip {
-            &self.mask.wall_links[..]
-        } else {
-            &[]
-        };
-        let mut i = 0;
-        while i < links.len() {
-            let (comp, face) = (links[i].comp, links[i].padded);
-            let (mut num, mut den) = (0.0, 0.0);
-            while i < links.len() && links[i].comp == comp && links[i].padded == face {
-                let l = &links[i];
-                let nu_l = self.nu + nu_t.map_or(0.0, |nt| nt[l.padded]);
-                let c = nu_l * l.area_over_volume / (l.theta * l.dist);
-                num += c * rigid_velocity(v_wall, l.x_wall, self.pivot, comp);
-                den += c;
-                i += 1;
-            }
-            let us = &mut self.ustar[comp][face];
-            *us = (*us + dt * num) / (1.0 + dt * den);
-        }
-        std::mem::swap(&mut self.rhs, &mut self.rhs_prev);
+/// Momentum predictor: u* (in `work.ustar`) from the state's u^n with AB2 (Euler on the
+/// first step, `state.dt_prev = None`); R^n becomes the state's history. `frame` is the
+/// grid's rigid motion at t^n; `v_wall` the body velocity the no-slip wall takes in the
+/// implicit wall term. Writes the ghosts of u^n (and ν_t under Smagorinsky).
+pub(crate) fn predict(
+    setup: &Setup,
+    state: &mut State,
+    work: &mut Workspace,
+    dt: f64,
+    frame: &Frame,
+    v_wall: &[f64; 6],
+) {
+    fill_ghosts(&setup.grid, &mut state.u);
+    if let Some(gh) = &setup.slip_ghosts {
+        gh.fill(&mut state.u, &frame.v, setup.pivot);
     }
+    let g = &setup.grid;
+    let plane = g.stride[2];
+    if let Some(cs) = setup.cs {
+        let u = &state.u;
+        par::for_planes(&mut work.nu_t, plane, PAD..PAD + g.n[2], |kp, out| {
+            diffusion::smagorinsky(g, u, cs, kp, out)
+        });
+        fill_cell_ghosts(g, &mut work.nu_t);
+    }
+    // Empty unless a closure is on (Smagorinsky above, or Spalart–Allmaras).
+    let nu_t = if work.nu_t.is_empty() {
+        None
+    } else {
+        Some(&work.nu_t[..])
+    };
+    let (c_new, c_old) = match state.dt_prev {
+        Some(dtp) => {
+            let r = dt / dtp;
+            (1.0 + 0.5 * r, 0.5 * r)
+        }
+        None => (1.0, 0.0),
+    };
+    for d in 0..3 {
+        let hi = PAD + g.n[2] + usize::from(d == 2);
+        let u = &state.u;
+        let nu = setup.nu;
+        par::for_planes(&mut work.rhs[d], plane, PAD..hi, |kp, out| {
+            out.iter_mut().for_each(|x| *x = 0.0);
+            convection::add(g, u, d, frame, kp, out);
+            if nu > 0.0 || nu_t.is_some() {
+                diffusion::add(g, u, d, nu, nu_t, kp, out);
+            }
+        });
+    }
+    // No-slip: take the explicit links into the body out of R (they go implicit below).
+    // With an eddy viscosity the link is taken out with the coefficient the eddy form of
+    // diffusion.rs gave it (`eddy_link_viscosity`): the cell-centred ν + ν_t[face] would
+    // leave half of a normal link and most of a tangential one in R, a spurious wall
+    // stress under free slip and the wall model (with Spalart–Allmaras ν_t ~ 10³ ν there).
+    for l in &setup.mask.wall_links {
+        let un = &state.u[l.comp];
+        let nu_l = match nu_t {
+            Some(nt) => eddy_link_viscosity(g, setup.nu, nt, l),
+            None => setup.nu,
+        };
+        let inner = un[(l.padded as isize + l.offset) as usize];
+        work.rhs[l.comp][l.padded] -= nu_l * l.area_over_volume * (inner - un[l.padded]) / l.dist;
+    }
+    // Wall model: the modelled wall stress at t^n, explicit in R (AB2 like the rest).
+    if let (Some(wm), Some(profiles)) = (&setup.wall_model, &state.wall) {
+        work.wall_load = wm.add_source(profiles, &mut work.rhs, setup.rho, c_new, c_old);
+    }
+    for d in 0..3 {
+        let hi = PAD + g.n[2] + usize::from(d == 2);
+        let (u, rhs, prev) = (&state.u[d], &work.rhs[d], &state.rhs_prev[d]);
+        par::for_planes(&mut work.ustar[d], plane, PAD..hi, |kp, out| {
+            let base = kp * plane;
+            let mut hi_ij = [PAD + g.n[0], PAD + g.n[1]];
+            if d < 2 {
+                hi_ij[d] += 1;
+            }
+            for jp in PAD..hi_ij[1] {
+                for ip in PAD..hi_ij[0] {
+                    let idx = g.at(ip, jp, kp);
+                    let pd = [ip, jp, kp][d];
+                    out[idx - base] = if g.on_symmetry_face(d, pd) {
+                        0.0
+                    } else {
+                        u[idx] + dt * (c_new * rhs[idx] - c_old * prev[idx])
+                    };
+                }
+            }
+        });
+    }
+    // Point-implicit wall term: u*_f ← (u*_f + Δt Σ c_l u_wall) / (1 + Δt Σ c_l).
+    let links = if setup.no_slip {
+        &setup.mask.wall_links[..]
+    } else {
+        &[]
+    };
+    let mut i = 0;
+    while i < links.len() {
+        let (comp, face) = (links[i].comp, links[i].padded);
+        let (mut num, mut den) = (0.0, 0.0);
+        while i < links.len() && links[i].comp == comp && links[i].padded == face {
+            let l = &links[i];
+            let nu_l = setup.nu + nu_t.map_or(0.0, |nt| nt[l.padded]);
+            let c = nu_l * l.area_over_volume / (l.theta * l.dist);
+            num += c * rigid_velocity(v_wall, l.x_wall, setup.pivot, comp);
+            den += c;
+            i += 1;
+        }
+        let us = &mut work.ustar[comp][face];
+        *us = (*us + dt * num) / (1.0 + dt * den);
+    }
+    std::mem::swap(&mut work.rhs, &mut state.rhs_prev);
 }
 
 /// The viscosity the eddy form of `diffusion::add` gives the stencil link `l` (the factor of
@@ -311,7 +451,6 @@ fn eddy_link_viscosity(g: &Grid, nu: f64, nt: &[f64], l: &crate::mask::WallLink)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::Side;
     use crate::mask::WallLink;
 
     /// `eddy_link_viscosity` is the exact coefficient of the link in the eddy form: moving the

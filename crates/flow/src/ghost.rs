@@ -225,18 +225,18 @@ mod tests {
         };
         let mut sim = Simulation::new(cfg).unwrap();
         let stream = [1.0, 0.5, -0.3];
-        let flow = sim.flow_mut();
+        let gh = sim.slip_ghosts().unwrap().clone();
+        let u = sim.velocity_mut();
         for d in 0..3 {
-            flow.u[d].iter_mut().for_each(|x| *x = stream[d]);
+            u[d].iter_mut().for_each(|x| *x = stream[d]);
         }
-        let gh = flow.slip_ghosts.clone().unwrap();
         assert!(gh.len() > 100, "{} ghosts", gh.len());
-        gh.fill(&mut flow.u, &[0.0; 6], [0.0; 3]);
+        gh.fill(u, &[0.0; 6], [0.0; 3]);
         for g in &gh.ghosts {
             let d = g.comp as usize;
             let un: f64 = (0..3).map(|c| stream[c] * g.n[c]).sum();
             let want = stream[d] - 2.0 * un * g.n[d];
-            let got = flow.u[d][g.padded as usize];
+            let got = u[d][g.padded as usize];
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }
     }

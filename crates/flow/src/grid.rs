@@ -215,6 +215,104 @@ impl Grid {
     pub fn cell_range(&self, d: usize) -> std::ops::Range<usize> {
         PAD..PAD + self.n[d]
     }
+
+    /// The points of the padded box `lo..hi` (exclusive) in storage order, x fastest.
+    pub fn points(&self, lo: [usize; 3], hi: [usize; 3]) -> Points {
+        Points::new(lo, hi, self.stride)
+    }
+
+    /// The physical cells (padded position and index), x fastest.
+    pub fn cell_points(&self) -> Points {
+        self.points([PAD; 3], [0, 1, 2].map(|d| PAD + self.n[d]))
+    }
+
+    /// The physical cells of padded plane `kp` (none outside the physical planes).
+    pub fn cell_points_in_plane(&self, kp: usize) -> Points {
+        let hi = [PAD + self.n[0], PAD + self.n[1], PAD + self.n[2]];
+        self.plane_of(hi, kp)
+    }
+
+    /// The faces normal to `d` (padded position and index), x fastest: the cells' low faces
+    /// and the last one beyond the last cell along `d` (`face_end`).
+    pub fn face_points(&self, d: usize) -> Points {
+        self.points([PAD; 3], self.face_end(d))
+    }
+
+    /// The faces normal to `d` in padded plane `kp` (none outside the face planes).
+    pub fn face_points_in_plane(&self, d: usize, kp: usize) -> Points {
+        self.plane_of(self.face_end(d), kp)
+    }
+
+    /// Plane `kp` of the box `PAD..hi` (empty where `kp` is not one of its planes).
+    fn plane_of(&self, hi: [usize; 3], kp: usize) -> Points {
+        let k_end = if (PAD..hi[2]).contains(&kp) {
+            kp + 1
+        } else {
+            kp
+        };
+        self.points([PAD, PAD, kp], [hi[0], hi[1], k_end])
+    }
+
+    /// The first padded index of every grid line along `dir` (ghosts included): the index of
+    /// each point of the padded plane normal to `dir` through index 0 along `dir`.
+    pub fn line_starts(&self, dir: usize) -> impl Iterator<Item = usize> {
+        let mut hi = self.dim;
+        hi[dir] = 1;
+        self.points([0; 3], hi).map(|(_, idx)| idx)
+    }
+
+    /// Padded position of padded index `idx` (the inverse of [`Grid::at`]).
+    pub fn position(&self, idx: usize) -> [usize; 3] {
+        [
+            idx % self.stride[1],
+            (idx % self.stride[2]) / self.stride[1],
+            idx / self.stride[2],
+        ]
+    }
+}
+
+/// The points of a padded box, k slowest and i fastest (the storage order, so that a loop
+/// over them reads and writes memory in sequence and a reduction over them keeps the order of
+/// the triple loop it replaces): `(padded position [ip, jp, kp], padded index)`. For the
+/// set-up, ghost, output and check loops; the step's row kernels (convection, diffusion,
+/// smoother) keep their own row loops.
+#[derive(Clone, Debug)]
+pub struct Points {
+    lo: [usize; 3],
+    hi: [usize; 3],
+    at: [usize; 3],
+    stride: [usize; 3],
+}
+
+impl Points {
+    fn new(lo: [usize; 3], hi: [usize; 3], stride: [usize; 3]) -> Self {
+        let empty = (0..3).any(|d| lo[d] >= hi[d]);
+        // An empty box starts past its end.
+        let at = if empty { [lo[0], lo[1], hi[2]] } else { lo };
+        Self { lo, hi, at, stride }
+    }
+}
+
+impl Iterator for Points {
+    type Item = ([usize; 3], usize);
+
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        let p = self.at;
+        if p[2] >= self.hi[2] {
+            return None;
+        }
+        self.at[0] += 1;
+        if self.at[0] == self.hi[0] {
+            self.at[0] = self.lo[0];
+            self.at[1] += 1;
+            if self.at[1] == self.hi[1] {
+                self.at[1] = self.lo[1];
+                self.at[2] += 1;
+            }
+        }
+        Some((p, p[0] + self.stride[1] * p[1] + self.stride[2] * p[2]))
+    }
 }
 
 #[cfg(test)]
@@ -244,6 +342,40 @@ mod tests {
         assert!((w[mid] - 0.1).abs() < 1e-12);
         assert!((w[mid + 6] / w[mid + 5] - 1.1).abs() < 1e-12);
         assert_eq!(g.side[1][0], Side::Symmetry);
+    }
+
+    /// The point iterators visit what the triple loops they replace visit, in the same order.
+    #[test]
+    fn points_follow_the_triple_loop() {
+        let g = Grid::from_spec(&spec(), [0.0; 3]).unwrap();
+        for d in 0..3 {
+            let hi = g.face_end(d);
+            let mut want = Vec::new();
+            for kp in PAD..hi[2] {
+                for jp in PAD..hi[1] {
+                    for ip in PAD..hi[0] {
+                        want.push(([ip, jp, kp], g.at(ip, jp, kp)));
+                    }
+                }
+            }
+            assert_eq!(g.face_points(d).collect::<Vec<_>>(), want);
+            let by_plane: Vec<_> = (0..g.dim[2])
+                .flat_map(|kp| g.face_points_in_plane(d, kp))
+                .collect();
+            assert_eq!(by_plane, want);
+            for (p, idx) in &want {
+                assert_eq!(g.position(*idx), *p);
+            }
+            let starts: Vec<usize> = g.line_starts(d).collect();
+            assert_eq!(starts.len(), g.len / g.dim[d]);
+            assert!(starts.iter().all(|&s| g.position(s)[d] == 0));
+        }
+        let cells: Vec<_> = (0..g.dim[2])
+            .flat_map(|kp| g.cell_points_in_plane(kp))
+            .collect();
+        assert_eq!(cells.len(), g.cells());
+        assert_eq!(g.cell_points().collect::<Vec<_>>(), cells);
+        assert_eq!(g.points([3, 1, 1], [3, 4, 4]).count(), 0);
     }
 
     #[test]

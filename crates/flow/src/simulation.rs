@@ -1,7 +1,7 @@
 //! The public driver: one flow case, stepped with a prescribed or a free body.
 
 use crate::convection::Frame;
-use crate::flow::Flow;
+use crate::flow::{self, Setup, State, Workspace};
 use crate::grid::{Grid, PAD};
 use crate::mask::{face_centre, Geometry, Mask};
 use crate::poisson::{Poisson, SolveStats};
@@ -41,29 +41,13 @@ impl Geometry for ShapeGeometry<'_> {
     }
 }
 
-/// A running flow case.
+/// A running flow case: its set-up (built once), its state (advanced by each step and
+/// checkpointed) and the step's scratch (flow.rs).
 pub struct Simulation {
     cfg: FlowConfig,
-    flow: Flow,
-    poisson: Poisson,
-    /// Poisson right-hand side, and p_0 of the last free step (the pressure with the free
-    /// velocities set to zero: the warm start of the next free step's solve). A prescribed
-    /// step solves into the flow's full pressure directly (no copy between layouts: the
-    /// projection reads the pressure in the Poisson layout).
-    rhs_p: Vec<f64>,
-    p_solve: Vec<f64>,
-    /// L⁻¹ g_j per DOF, computed when first needed (free DOFs only).
-    unit_p: [Option<Vec<f64>>; 6],
-    state: BodyState,
-    time: f64,
-    steps: u64,
-    dt_prev: Option<f64>,
-    force: [f64; 6],
-    /// Pressure part of `force`.
-    force_pressure: [f64; 6],
-    /// Whole-body factor per force component under the mirror planes (0: cancels).
-    sym_factor: [f64; 6],
-    partials: Vec<(f64, usize)>,
+    setup: Setup,
+    state: State,
+    work: Workspace,
 }
 
 impl Simulation {
@@ -107,9 +91,9 @@ impl Simulation {
         }
         let mut sim = Self::from_parts(cfg.clone(), grid, mask, cs);
         if cfg.wall != Wall::NoSlip {
-            sim.flow.slip_ghosts = Some(crate::ghost::SlipGhosts::new(
-                &sim.flow.grid,
-                &sim.flow.mask,
+            sim.setup.slip_ghosts = Some(crate::ghost::SlipGhosts::new(
+                &sim.setup.grid,
+                &sim.setup.mask,
                 &ShapeGeometry(&cfg.body),
             ));
         }
@@ -118,7 +102,6 @@ impl Simulation {
 
     /// Assemble from a grid and mask (also used by the verification tests without a body).
     pub(crate) fn from_parts(cfg: FlowConfig, grid: Grid, mask: Mask, cs: Option<f64>) -> Self {
-        let nc = grid.cells();
         // Poisson coefficients β·link/δ, so that its operator is exactly D_β G.
         let beta_cells: [Vec<f64>; 3] = [0, 1, 2].map(|d| {
             let mut coef = mask.beta[d].clone();
@@ -150,69 +133,64 @@ impl Simulation {
                 };
             }
         }
-        let partials = vec![(0.0, 0); grid.dim[2]];
-        let mut flow = Flow::new(
-            grid,
-            mask,
-            cfg.pivot,
-            cfg.fluid.rho,
-            cfg.fluid.nu,
-            cs,
-            cfg.wall == Wall::NoSlip,
-        );
-        if let Wall::Model(layer) = cfg.wall {
-            flow.wall_model = Some(crate::wallmodel::WallModel::new(
-                &flow.mask,
+        let wall_model = match cfg.wall {
+            Wall::Model(layer) => Some(crate::wallmodel::WallModel::new(
+                &mask,
                 cfg.pivot,
                 cfg.fluid.nu,
                 layer,
-            ));
-        }
-        if cfg.turbulence == crate::Turbulence::SpalartAllmaras {
+            )),
+            _ => None,
+        };
+        let sa = (cfg.turbulence == crate::Turbulence::SpalartAllmaras).then(|| {
             let mut sa = crate::spalart_allmaras::SpalartAllmaras::new(
-                &flow.grid,
-                &flow.mask,
+                &grid,
                 &ShapeGeometry(&cfg.body),
                 cfg.fluid.nu,
             );
-            if let Some(wm) = &flow.wall_model {
-                sa.attach_wall_model(&flow.grid, &flow.mask, wm);
+            if let Some(wm) = &wall_model {
+                sa.attach_wall_model(&grid, &mask, wm);
             }
-            flow.nu_t = vec![0.0; flow.grid.len];
-            sa.eddy_viscosity(&mut flow.nu_t);
-            flow.sa = Some(sa);
-        }
+            sa
+        });
+        let setup = Setup {
+            grid,
+            mask,
+            pivot: cfg.pivot,
+            rho: cfg.fluid.rho,
+            nu: cfg.fluid.nu,
+            cs,
+            no_slip: cfg.wall == Wall::NoSlip,
+            slip_ghosts: None,
+            wall_model,
+            sa,
+            poisson,
+            unit_p: Default::default(),
+            sym_factor,
+        };
+        let state = State::new(&setup);
+        let work = Workspace::new(&setup, &state);
         Self {
             cfg,
-            flow,
-            poisson,
-            rhs_p: vec![0.0; nc],
-            p_solve: vec![0.0; nc],
-            unit_p: Default::default(),
-            state: BodyState::default(),
-            time: 0.0,
-            steps: 0,
-            dt_prev: None,
-            force: [0.0; 6],
-            force_pressure: [0.0; 6],
-            sym_factor,
-            partials,
+            setup,
+            state,
+            work,
         }
     }
 
     /// Number of cells.
     pub fn cells(&self) -> usize {
-        self.flow.grid.cells()
+        self.setup.grid.cells()
     }
 
     /// Simulated time [s].
     pub fn time(&self) -> f64 {
-        self.time
+        self.state.time
     }
 
     /// Steps taken.
     pub fn step_count(&self) -> u64 {
-        self.steps
+        self.state.steps
     }
 
     /// The case.
@@ -222,44 +200,89 @@ impl Simulation {
 
     /// The grid.
     pub fn grid(&self) -> &Grid {
-        &self.flow.grid
+        &self.setup.grid
     }
 
-    /// The flow fields (velocity, pressure) for diagnostics.
-    pub fn flow(&self) -> &Flow {
-        &self.flow
+    /// The cut-cell mask (apertures, wall links, body cells).
+    pub fn mask(&self) -> &Mask {
+        &self.setup.mask
     }
 
-    /// Mutable flow fields (initial conditions of verification cases).
-    pub fn flow_mut(&mut self) -> &mut Flow {
-        &mut self.flow
+    /// Face velocity u^n per component, padded layout (`Grid::at`), body axes [m/s].
+    pub fn velocity(&self) -> &[Vec<f64>; 3] {
+        &self.state.u
+    }
+
+    /// Mutable u^n (initial conditions of verification cases).
+    #[cfg(test)]
+    pub(crate) fn velocity_mut(&mut self) -> &mut [Vec<f64>; 3] {
+        &mut self.state.u
+    }
+
+    /// Pressure at the cells from the last step, Poisson layout (cells, x fastest, no
+    /// ghosts) [Pa].
+    pub fn pressure(&self) -> &[f64] {
+        &self.state.p
+    }
+
+    /// Eddy viscosity ν_t at the cells (padded; empty when laminar) [m²/s]: under
+    /// Smagorinsky from the last predictor's u^n, under Spalart–Allmaras ν̃ f_v1 of the
+    /// current ν̃.
+    pub fn eddy_viscosity(&self) -> &[f64] {
+        &self.work.nu_t
+    }
+
+    /// The wall-model columns (`Wall::Model`), None otherwise.
+    pub fn wall_model(&self) -> Option<&crate::wallmodel::WallModel> {
+        self.setup.wall_model.as_ref()
+    }
+
+    /// The wall-model column profiles at t^n and t^{n−1} (`Wall::Model`), None otherwise.
+    pub fn wall_profiles(&self) -> Option<&crate::wallmodel::Profiles> {
+        self.state.wall.as_ref()
+    }
+
+    /// The Spalart–Allmaras set-up (wall distance, wall cells), None without it.
+    pub fn spalart_allmaras(&self) -> Option<&crate::spalart_allmaras::SpalartAllmaras> {
+        self.setup.sa.as_ref()
+    }
+
+    /// Spalart–Allmaras ν̃ at the cells (padded, ghosts filled) [m²/s], None without it.
+    pub fn nu_tilde(&self) -> Option<&[f64]> {
+        self.state.nu_tilde.as_deref()
+    }
+
+    /// The slip-wall ghost stencils (free slip and the wall model), None under no-slip.
+    #[cfg(test)]
+    pub(crate) fn slip_ghosts(&self) -> Option<&crate::ghost::SlipGhosts> {
+        self.setup.slip_ghosts.as_ref()
     }
 
     /// Set the body's displacement and velocity (rate reset to 0); the rigid faces follow.
     pub fn set_body_state(&mut self, q: [f64; 6], v: [f64; 6]) {
-        self.state = BodyState { q, v, a: [0.0; 6] };
-        Flow::set_rigid(&self.flow.mask, self.cfg.pivot, &v, &mut self.flow.u);
+        self.state.body = BodyState { q, v, a: [0.0; 6] };
+        flow::set_rigid(&self.setup.mask, self.cfg.pivot, &v, &mut self.state.u);
     }
 
     /// Body state.
     pub fn state(&self) -> &BodyState {
-        &self.state
+        &self.state.body
     }
 
     /// Fluid force and moment about the pivot, body axes, from the last step (whole body).
     pub fn force(&self) -> [f64; 6] {
-        self.force
+        self.state.force
     }
 
     /// Pressure part of [`Simulation::force`] (the rest is the wall shear).
     pub fn pressure_force(&self) -> [f64; 6] {
-        self.force_pressure
+        self.state.force_pressure
     }
 
     /// Whole-body factor per force component under the mirror planes (0 where the component
     /// cancels by symmetry).
     pub fn symmetry_factor(&self) -> [f64; 6] {
-        self.sym_factor
+        self.setup.sym_factor
     }
 
     /// Time step at Courant number `cfl` for the current flow (convective, relative velocity
@@ -275,27 +298,26 @@ impl Simulation {
         } else {
             f64::INFINITY
         };
-        let nu_max = self.flow.nu + self.flow.nu_t.iter().cloned().fold(0.0, f64::max);
-        let h = self.flow.grid.h_min();
+        let nu_max = self.setup.nu + self.work.nu_t.iter().cloned().fold(0.0, f64::max);
+        let h = self.setup.grid.h_min();
         let visc = if nu_max > 0.0 {
             h * h / (12.0 * nu_max)
         } else {
             f64::INFINITY
         };
-        let sa = self
-            .flow
-            .sa
-            .as_ref()
-            .map_or(f64::INFINITY, |sa| sa.diffusion_dt(h));
+        let sa = match (&self.setup.sa, &self.state.nu_tilde) {
+            (Some(sa), Some(nt)) => sa.diffusion_dt(nt, h),
+            _ => f64::INFINITY,
+        };
         conv.min(visc).min(sa)
     }
 
     /// Largest |u − w|/Δx over the faces, with the padded index×3+component where it is.
     fn max_rate(&self) -> (f64, usize) {
-        let g = &self.flow.grid;
-        let u = &self.flow.u;
+        let g = &self.setup.grid;
+        let u = &self.state.u;
         let frame = Frame {
-            v: self.state.v,
+            v: self.state.body.v,
             pivot: self.cfg.pivot,
         };
         let mut partials = vec![(0.0, 0); g.dim[2]];
@@ -308,22 +330,29 @@ impl Simulation {
     pub fn step_prescribed(&mut self, dt: f64, v_new: [f64; 6]) -> Result<StepInfo, FlowError> {
         self.check_dt(dt)?;
         self.check_symmetric_velocity("v_new", &v_new)?;
-        let v_n = self.state.v;
+        let v_n = self.state.body.v;
         let frame = Frame {
             v: v_n,
             pivot: self.cfg.pivot,
         };
-        self.flow.predict(dt, self.dt_prev, &frame, &v_new);
+        flow::predict(
+            &self.setup,
+            &mut self.state,
+            &mut self.work,
+            dt,
+            &frame,
+            &v_new,
+        );
         let f_visc = self.viscous_force(&v_new);
-        Flow::set_rigid(
-            &self.flow.mask,
+        flow::set_rigid(
+            &self.setup.mask,
             self.cfg.pivot,
             &v_new,
-            &mut self.flow.ustar,
+            &mut self.work.ustar,
         );
         let stats = self.solve_pressure(dt, &v_new, true)?;
-        let f_p = self.pressure_force_of(&self.flow.p);
-        self.force_pressure = f_p;
+        let f_p = self.pressure_force_of(&self.state.p);
+        self.state.force_pressure = f_p;
         self.finish_step(dt, v_new, add6(&f_p, &f_visc), stats.iterations)
     }
 
@@ -335,23 +364,26 @@ impl Simulation {
         v_body: &[f64; 6],
         full: bool,
     ) -> Result<SolveStats, FlowError> {
-        let scale = self.flow.rho / dt;
+        let scale = self.setup.rho / dt;
         projection::divergence(
-            &self.flow.grid,
-            &self.flow.mask,
-            &self.flow.ustar,
+            &self.setup.grid,
+            &self.setup.mask,
+            &self.work.ustar,
             scale,
-            &mut self.rhs_p,
+            &mut self.work.rhs_p,
         );
-        projection::add_body_flux(&self.flow.mask, v_body, scale, &mut self.rhs_p);
+        projection::add_body_flux(&self.setup.mask, v_body, scale, &mut self.work.rhs_p);
         let p = if full {
-            &mut self.flow.p
+            &mut self.state.p
         } else {
-            &mut self.p_solve
+            &mut self.state.p_solve
         };
-        Ok(self
-            .poisson
-            .solve_to_energy(&self.rhs_p, p, PRESSURE_ENERGY_TOL, POISSON_MAX_ITER)?)
+        Ok(self.setup.poisson.solve_to_energy(
+            &self.work.rhs_p,
+            p,
+            PRESSURE_ENERGY_TOL,
+            POISSON_MAX_ITER,
+        )?)
     }
 
     /// Advance with the DOFs marked free moving under fluid force, springs and external load;
@@ -360,7 +392,7 @@ impl Simulation {
         self.check_dt(dt)?;
         coupling::validate(body)?;
         for j in 0..6 {
-            if body.free[j] && self.sym_factor[j] == 0.0 {
+            if body.free[j] && self.setup.sym_factor[j] == 0.0 {
                 return Err(FieldError::new(
                     format!("free_body.free[{j}]"),
                     "this DOF breaks a symmetry plane of the grid",
@@ -368,13 +400,13 @@ impl Simulation {
                 .into());
             }
         }
-        self.check_symmetric_velocity("state.v", &self.state.v.clone())?;
+        self.check_symmetric_velocity("state.v", &self.state.body.v.clone())?;
         for j in 0..6 {
-            if body.free[j] && self.unit_p[j].is_none() {
-                self.unit_p[j] = Some(self.unit_pressure(j)?);
+            if body.free[j] && self.setup.unit_p[j].is_none() {
+                self.setup.unit_p[j] = Some(self.unit_pressure(j)?);
             }
         }
-        let v_n = self.state.v;
+        let v_n = self.state.body.v;
         let mut v_fixed = v_n;
         for j in 0..6 {
             if body.free[j] {
@@ -387,29 +419,36 @@ impl Simulation {
         };
         // Rigid (and no-slip wall) velocities explicit at V^n for the free DOFs; exact for the
         // solid faces, which do not enter D_β.
-        self.flow.predict(dt, self.dt_prev, &frame, &v_n);
+        flow::predict(
+            &self.setup,
+            &mut self.state,
+            &mut self.work,
+            dt,
+            &frame,
+            &v_n,
+        );
         let f_visc = self.viscous_force(&v_n);
-        Flow::set_rigid(&self.flow.mask, self.cfg.pivot, &v_n, &mut self.flow.ustar);
-        let scale = self.flow.rho / dt;
+        flow::set_rigid(&self.setup.mask, self.cfg.pivot, &v_n, &mut self.work.ustar);
+        let scale = self.setup.rho / dt;
         let stats = self.solve_pressure(dt, &v_fixed, false)?;
-        let f0 = add6(&self.pressure_force_of(&self.p_solve), &f_visc);
+        let f0 = add6(&self.pressure_force_of(&self.state.p_solve), &f_visc);
         // K_ij = (ρ/Δt) · S_i Σ_c g_{c,i} (L⁻¹ g_j)_c.
         let mut k_fluid = [[0.0; 6]; 6];
         for j in 0..6 {
-            if let Some(x) = &self.unit_p[j] {
+            if let Some(x) = &self.setup.unit_p[j] {
                 let fj = self.pressure_force_of(x);
                 for i in 0..6 {
                     k_fluid[i][j] = scale * fj[i];
                 }
             }
         }
-        let v_new = coupling::solve(body, dt, &v_n, &self.state.q, &v_fixed, &f0, &k_fluid);
+        let v_new = coupling::solve(body, dt, &v_n, &self.state.body.q, &v_fixed, &f0, &k_fluid);
         // p = p_0 + Σ_j (ρ/Δt) V_j L⁻¹g_j, in one pass.
         let c: [f64; 6] = std::array::from_fn(|j| scale * v_new[j]);
         let units: [Option<(f64, &[f64])>; 6] =
-            std::array::from_fn(|j| self.unit_p[j].as_deref().map(|x| (c[j], x)));
-        let p0 = &self.p_solve;
-        crate::par::for_chunks(&mut self.flow.p, |start, out| {
+            std::array::from_fn(|j| self.setup.unit_p[j].as_deref().map(|x| (c[j], x)));
+        let p0 = &self.state.p_solve;
+        crate::par::for_chunks(&mut self.state.p, |start, out| {
             for (i, p) in out.iter_mut().enumerate() {
                 let mut v = p0[start + i];
                 for (cj, x) in units.iter().flatten() {
@@ -424,7 +463,7 @@ impl Simulation {
                 *f += k_fluid[i][j] * v_new[j];
             }
         }
-        self.force_pressure = [0, 1, 2, 3, 4, 5].map(|i| force[i] - f_visc[i]);
+        self.state.force_pressure = [0, 1, 2, 3, 4, 5].map(|i| force[i] - f_visc[i]);
         self.finish_step(dt, v_new, force, stats.iterations)
     }
 
@@ -436,55 +475,64 @@ impl Simulation {
         force: [f64; 6],
         iterations: usize,
     ) -> Result<StepInfo, FlowError> {
-        let dt_over_rho = dt / self.flow.rho;
+        let dt_over_rho = dt / self.setup.rho;
         projection::correct(
-            &self.flow.grid,
-            &self.flow.mask,
-            &self.flow.ustar,
-            &self.flow.p,
+            &self.setup.grid,
+            &self.setup.mask,
+            &self.work.ustar,
+            &self.state.p,
             dt_over_rho,
-            &mut self.flow.u,
+            &mut self.state.u,
         );
-        Flow::set_rigid(&self.flow.mask, self.cfg.pivot, &v_new, &mut self.flow.u);
-        if let Some(wm) = &mut self.flow.wall_model {
-            wm.advance(&self.flow.u, &v_new, self.cfg.pivot, dt, self.dt_prev);
+        flow::set_rigid(&self.setup.mask, self.cfg.pivot, &v_new, &mut self.state.u);
+        if let (Some(wm), Some(profiles)) = (&self.setup.wall_model, &mut self.state.wall) {
+            wm.advance(
+                profiles,
+                &self.state.u,
+                &v_new,
+                self.cfg.pivot,
+                dt,
+                self.state.dt_prev,
+            );
         }
-        if let Some(sa) = &mut self.flow.sa {
+        if let (Some(sa), Some(nu_tilde)) = (&self.setup.sa, &mut self.state.nu_tilde) {
             // ν̃ after the momentum, from u^{n+1} in the frame at t^{n+1} (spalart_allmaras.rs).
-            Flow::fill_ghosts(&self.flow.grid, &mut self.flow.u);
+            flow::fill_ghosts(&self.setup.grid, &mut self.state.u);
             let frame = Frame {
                 v: v_new,
                 pivot: self.cfg.pivot,
             };
             sa.advance(
-                &self.flow.grid,
-                &self.flow.mask,
-                &self.flow.u,
+                &self.setup.grid,
+                &self.setup.mask,
+                &self.state.u,
                 &frame,
                 dt,
-                self.flow.wall_model.as_ref(),
+                self.setup.wall_model.as_ref().zip(self.state.wall.as_ref()),
+                nu_tilde,
+                &mut self.work.nu_tilde_next,
             );
-            sa.eddy_viscosity(&mut self.flow.nu_t);
+            sa.eddy_viscosity(nu_tilde, &mut self.work.nu_t);
         }
-        let v_n = self.state.v;
+        let v_n = self.state.body.v;
         for j in 0..6 {
-            self.state.a[j] = (v_new[j] - v_n[j]) / dt;
-            self.state.q[j] += 0.5 * dt * (v_n[j] + v_new[j]);
+            self.state.body.a[j] = (v_new[j] - v_n[j]) / dt;
+            self.state.body.q[j] += 0.5 * dt * (v_n[j] + v_new[j]);
         }
-        self.state.v = v_new;
-        self.time += dt;
-        self.steps += 1;
-        self.dt_prev = Some(dt);
-        self.force = force;
+        self.state.body.v = v_new;
+        self.state.time += dt;
+        self.state.steps += 1;
+        self.state.dt_prev = Some(dt);
+        self.state.force = force;
         let (max_velocity, location) = self.max_velocity();
         let (rate, at) = {
-            let g = &self.flow.grid;
-            let u = &self.flow.u;
+            let g = &self.setup.grid;
+            let u = &self.state.u;
             let frame = Frame {
                 v: v_new,
                 pivot: self.cfg.pivot,
             };
-            crate::par::max_planes(&mut self.partials, PAD..PAD + g.n[2] + 1, |kp| {
+            crate::par::max_planes(&mut self.work.partials, PAD..PAD + g.n[2] + 1, |kp| {
                 plane_max_rate(g, u, &frame, kp)
             })
         };
@@ -499,8 +547,8 @@ impl Simulation {
                 location
             };
             return Err(FlowError::Diverged {
-                step: self.steps,
-                time: self.time,
+                step: self.state.steps,
+                time: self.state.time,
                 location,
                 max_velocity,
             });
@@ -515,37 +563,28 @@ impl Simulation {
 
     /// Largest |u| over the faces (NaN wins) and where.
     fn max_velocity(&mut self) -> (f64, [f64; 3]) {
-        let g = &self.flow.grid;
-        let u = &self.flow.u;
-        let (m, at) = crate::par::max_planes(&mut self.partials, PAD..PAD + g.n[2] + 1, |kp| {
-            let mut best = (f64::NEG_INFINITY, 0);
-            for d in 0..3 {
-                let hi = g.face_end(d);
-                if kp >= hi[2] {
-                    continue;
-                }
-                for jp in PAD..hi[1] {
-                    for ip in PAD..hi[0] {
-                        let idx = g.at(ip, jp, kp);
+        let g = &self.setup.grid;
+        let u = &self.state.u;
+        let (m, at) =
+            crate::par::max_planes(&mut self.work.partials, PAD..PAD + g.n[2] + 1, |kp| {
+                let mut best = (f64::NEG_INFINITY, 0);
+                for d in 0..3 {
+                    for (_, idx) in g.face_points_in_plane(d, kp) {
                         let a = u[d][idx].abs();
                         if a.is_nan() && !best.0.is_nan() || a > best.0 {
                             best = (a, idx * 3 + d);
                         }
                     }
                 }
-            }
-            best
-        });
+                best
+            });
         (m, self.face_position(at))
     }
 
     fn face_position(&self, code: usize) -> [f64; 3] {
-        let g = &self.flow.grid;
+        let g = &self.setup.grid;
         let (idx, d) = (code / 3, code % 3);
-        let kp = idx / g.stride[2];
-        let jp = (idx % g.stride[2]) / g.stride[1];
-        let ip = idx % g.stride[1];
-        face_centre(g, d, [ip, jp, kp])
+        face_centre(g, d, g.position(idx))
     }
 
     fn check_dt(&self, dt: f64) -> Result<(), FlowError> {
@@ -557,7 +596,7 @@ impl Simulation {
             if !v[j].is_finite() {
                 return Err(FieldError::new(format!("{field}[{j}]"), "must be finite").into());
             }
-            if self.sym_factor[j] == 0.0 && v[j] != 0.0 {
+            if self.setup.sym_factor[j] == 0.0 && v[j] != 0.0 {
                 return Err(FieldError::new(
                     format!("{field}[{j}]"),
                     "must be 0: it breaks a symmetry plane of the grid",
@@ -571,14 +610,14 @@ impl Simulation {
     /// F_j = S_j Σ_c p_c g_{c,j} (serial over the cut cells: deterministic).
     fn pressure_force_of(&self, p: &[f64]) -> [f64; 6] {
         let mut f = [0.0; 6];
-        for bc in &self.flow.mask.body_cells {
+        for bc in &self.setup.mask.body_cells {
             let pc = p[bc.cell];
             for j in 0..6 {
                 f[j] += pc * bc.g[j];
             }
         }
         for j in 0..6 {
-            f[j] *= self.sym_factor[j];
+            f[j] *= self.setup.sym_factor[j];
         }
         f
     }
@@ -588,35 +627,29 @@ impl Simulation {
     /// predictor's own load (Σ S τ_w with its AB2 weights); zero under free slip.
     fn viscous_force(&self, v_wall: &[f64; 6]) -> [f64; 6] {
         let mut f = [0.0; 6];
-        if self.flow.wall_model.is_some() {
+        if self.setup.wall_model.is_some() {
             for j in 0..6 {
-                f[j] = self.flow.wall_load[j] * self.sym_factor[j];
+                f[j] = self.work.wall_load[j] * self.setup.sym_factor[j];
             }
             return f;
         }
-        if !self.flow.no_slip {
+        if !self.setup.no_slip {
             return f;
         }
-        let fl = &self.flow;
-        for l in &fl.mask.wall_links {
-            let nu_l = fl.nu
-                + if fl.nu_t.is_empty() {
-                    0.0
-                } else {
-                    fl.nu_t[l.padded]
-                };
-            let ub = crate::mask::rigid_velocity(v_wall, l.x_wall, fl.pivot, l.comp);
-            let fc =
-                fl.rho * nu_l * l.area * (fl.ustar[l.comp][l.padded] - ub) / (l.theta * l.dist);
+        let (s, nu_t, ustar) = (&self.setup, &self.work.nu_t, &self.work.ustar);
+        for l in &s.mask.wall_links {
+            let nu_l = s.nu + if nu_t.is_empty() { 0.0 } else { nu_t[l.padded] };
+            let ub = crate::mask::rigid_velocity(v_wall, l.x_wall, s.pivot, l.comp);
+            let fc = s.rho * nu_l * l.area * (ustar[l.comp][l.padded] - ub) / (l.theta * l.dist);
             f[l.comp] += fc;
-            let r = [0, 1, 2].map(|e| l.x_wall[e] - fl.pivot[e]);
+            let r = [0, 1, 2].map(|e| l.x_wall[e] - s.pivot[e]);
             // Moment r × (fc e_comp): (r × e_c)_{c+1} = r_{c+2}, (r × e_c)_{c+2} = −r_{c+1}.
             let (a, b) = ((l.comp + 1) % 3, (l.comp + 2) % 3);
             f[3 + a] += r[b] * fc;
             f[3 + b] -= r[a] * fc;
         }
         for j in 0..6 {
-            f[j] *= self.sym_factor[j];
+            f[j] *= self.setup.sym_factor[j];
         }
         f
     }
@@ -626,9 +659,10 @@ impl Simulation {
         let mut rhs = vec![0.0; self.cells()];
         let mut e = [0.0; 6];
         e[j] = 1.0;
-        projection::add_body_flux(&self.flow.mask, &e, 1.0, &mut rhs);
+        projection::add_body_flux(&self.setup.mask, &e, 1.0, &mut rhs);
         let mut x = vec![0.0; self.cells()];
-        self.poisson
+        self.setup
+            .poisson
             .solve(&rhs, &mut x, POISSON_TOL * 0.1, POISSON_MAX_ITER)?;
         Ok(x)
     }
@@ -638,16 +672,16 @@ impl Simulation {
     pub fn added_mass(&mut self) -> Result<[[f64; 6]; 6], FlowError> {
         let mut m = [[0.0; 6]; 6];
         for j in 0..6 {
-            if self.sym_factor[j] == 0.0 {
+            if self.setup.sym_factor[j] == 0.0 {
                 continue;
             }
-            if self.unit_p[j].is_none() {
-                self.unit_p[j] = Some(self.unit_pressure(j)?);
+            if self.setup.unit_p[j].is_none() {
+                self.setup.unit_p[j] = Some(self.unit_pressure(j)?);
             }
-            if let Some(x) = &self.unit_p[j] {
+            if let Some(x) = &self.setup.unit_p[j] {
                 let f = self.pressure_force_of(x);
                 for i in 0..6 {
-                    m[i][j] = -self.flow.rho * f[i];
+                    m[i][j] = -self.setup.rho * f[i];
                 }
             }
         }
@@ -657,16 +691,16 @@ impl Simulation {
     /// Column j of [`Simulation::added_mass`] alone (one Poisson solve, none when DOF j was
     /// free in a step: its unit pressure is kept); zero when a mirror plane cancels DOF j.
     pub fn added_mass_column(&mut self, j: usize) -> Result<[f64; 6], FlowError> {
-        if self.sym_factor[j] == 0.0 {
+        if self.setup.sym_factor[j] == 0.0 {
             return Ok([0.0; 6]);
         }
-        if self.unit_p[j].is_none() {
-            self.unit_p[j] = Some(self.unit_pressure(j)?);
+        if self.setup.unit_p[j].is_none() {
+            self.setup.unit_p[j] = Some(self.unit_pressure(j)?);
         }
-        let f = self.unit_p[j]
+        let f = self.setup.unit_p[j]
             .as_ref()
             .map_or([0.0; 6], |x| self.pressure_force_of(x));
-        Ok(f.map(|fi| -self.flow.rho * fi))
+        Ok(f.map(|fi| -self.setup.rho * fi))
     }
 
     /// Benchmark hook: solve the last step's pressure system again from a zero guess (the
@@ -675,8 +709,14 @@ impl Simulation {
     pub fn bench_pressure_solve(&mut self) -> Result<usize, FlowError> {
         let mut p = vec![0.0; self.cells()];
         Ok(self
+            .setup
             .poisson
-            .solve_to_energy(&self.rhs_p, &mut p, PRESSURE_ENERGY_TOL, POISSON_MAX_ITER)?
+            .solve_to_energy(
+                &self.work.rhs_p,
+                &mut p,
+                PRESSURE_ENERGY_TOL,
+                POISSON_MAX_ITER,
+            )?
             .iterations)
     }
 
@@ -694,86 +734,23 @@ impl Simulation {
 
     /// Write u, p and β as a VTK rectilinear grid.
     pub fn write_vtk(&self, path: &std::path::Path) -> Result<(), FlowError> {
-        crate::vtk::write(&self.flow, path)
+        crate::vtk::write(&self.setup, &self.state, path)
     }
 
-    /// Which optional state the checkpoint holds: bit 0 the wall-model columns, bit 1 ν̃.
-    pub(crate) fn checkpoint_flags(&self) -> u64 {
-        u64::from(self.flow.wall_model.is_some()) | (u64::from(self.flow.sa.is_some()) << 1)
+    /// The state, for the checkpoint writer.
+    pub(crate) fn checkpoint_state(&self) -> &State {
+        &self.state
+    }
+
+    /// The state, for the checkpoint reader; then [`Simulation::after_load`].
+    pub(crate) fn checkpoint_state_mut(&mut self) -> &mut State {
+        &mut self.state
     }
 
     /// After a checkpoint load: ν_t = ν̃ f_v1 from the loaded ν̃ (ν_t is derived, not saved).
     pub(crate) fn after_load(&mut self) {
-        if let Some(sa) = &self.flow.sa {
-            sa.eddy_viscosity(&mut self.flow.nu_t);
-        }
+        self.work.refresh_eddy_viscosity(&self.setup, &self.state);
     }
-
-    pub(crate) fn checkpoint_parts(&mut self) -> CheckpointParts<'_> {
-        let [u0, u1, u2] = &mut self.flow.u;
-        let [r0, r1, r2] = &mut self.flow.rhs_prev;
-        let mut fields = vec![u0, u1, u2, r0, r1, r2, &mut self.flow.p, &mut self.p_solve];
-        if let Some(wm) = &mut self.flow.wall_model {
-            fields.push(&mut wm.v);
-            fields.push(&mut wm.v_prev);
-        }
-        if let Some(sa) = &mut self.flow.sa {
-            fields.push(&mut sa.nu_tilde);
-        }
-        CheckpointParts {
-            state: &mut self.state,
-            time: &mut self.time,
-            steps: &mut self.steps,
-            dt_prev: &mut self.dt_prev,
-            force: &mut self.force,
-            force_pressure: &mut self.force_pressure,
-            fields,
-        }
-    }
-
-    pub(crate) fn checkpoint_view(&self) -> CheckpointView<'_> {
-        let mut forces = [0.0; 12];
-        forces[..6].copy_from_slice(&self.force);
-        forces[6..].copy_from_slice(&self.force_pressure);
-        let mut fields: Vec<&[f64]> = vec![
-            &self.flow.u[0],
-            &self.flow.u[1],
-            &self.flow.u[2],
-            &self.flow.rhs_prev[0],
-            &self.flow.rhs_prev[1],
-            &self.flow.rhs_prev[2],
-            &self.flow.p,
-            &self.p_solve,
-        ];
-        if let Some(wm) = &self.flow.wall_model {
-            fields.push(&wm.v);
-            fields.push(&wm.v_prev);
-        }
-        if let Some(sa) = &self.flow.sa {
-            fields.push(&sa.nu_tilde);
-        }
-        (
-            self.state,
-            self.time,
-            self.steps,
-            self.dt_prev,
-            forces,
-            fields,
-        )
-    }
-}
-
-/// Body state, time, steps, last Δt, forces (total, pressure) and the field arrays.
-pub(crate) type CheckpointView<'a> = (BodyState, f64, u64, Option<f64>, [f64; 12], Vec<&'a [f64]>);
-
-pub(crate) struct CheckpointParts<'a> {
-    pub state: &'a mut BodyState,
-    pub time: &'a mut f64,
-    pub steps: &'a mut u64,
-    pub dt_prev: &'a mut Option<f64>,
-    pub force: &'a mut [f64; 6],
-    pub force_pressure: &'a mut [f64; 6],
-    pub fields: Vec<&'a mut Vec<f64>>,
 }
 
 fn add6(a: &[f64; 6], b: &[f64; 6]) -> [f64; 6] {
@@ -899,14 +876,9 @@ fn max_rate_rows<const D: usize>(
 fn to_poisson_faces(g: &Grid, src: &[f64], d: usize) -> Vec<f64> {
     let mut m = g.n;
     m[d] += 1;
-    let mut out = vec![0.0; m[0] * m[1] * m[2]];
-    for k in 0..m[2] {
-        for j in 0..m[1] {
-            for i in 0..m[0] {
-                out[i + m[0] * (j + m[1] * k)] = src[g.at(i + PAD, j + PAD, k + PAD)];
-            }
-        }
-    }
+    // The faces in storage order are the Poisson layout's order (x fastest).
+    let out: Vec<f64> = g.face_points(d).map(|(_, idx)| src[idx]).collect();
+    debug_assert_eq!(out.len(), m[0] * m[1] * m[2]);
     out
 }
 
@@ -924,22 +896,14 @@ mod tests {
     ) -> (f64, usize) {
         let mut best = (0.0, 0);
         for d in 0..3 {
-            let hi = g.face_end(d);
-            if kp >= hi[2] {
-                continue;
-            }
-            for jp in PAD..hi[1] {
-                for ip in PAD..hi[0] {
-                    let idx = g.at(ip, jp, kp);
-                    let x = face_centre(g, d, [ip, jp, kp]);
-                    let pd = [ip, jp, kp][d];
-                    let w = g.width[d][pd.min(PAD + g.n[d] - 1)];
-                    let r = (u[d][idx] - frame.w(d, x)).abs() / w;
-                    if r.is_nan() || r > best.0 {
-                        best = (r, idx * 3 + d);
-                        if r.is_nan() {
-                            return best;
-                        }
+            for (p, idx) in g.face_points_in_plane(d, kp) {
+                let x = face_centre(g, d, p);
+                let w = g.width[d][p[d].min(PAD + g.n[d] - 1)];
+                let r = (u[d][idx] - frame.w(d, x)).abs() / w;
+                if r.is_nan() || r > best.0 {
+                    best = (r, idx * 3 + d);
+                    if r.is_nan() {
+                        return best;
                     }
                 }
             }

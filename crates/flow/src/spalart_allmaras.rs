@@ -55,7 +55,7 @@ use crate::convection::Frame;
 use crate::grid::{Grid, Side, PAD};
 use crate::mask::{face_centre, Geometry, Mask};
 use crate::par;
-use crate::wallmodel::WallModel;
+use crate::wallmodel::{Profiles, WallModel};
 
 pub const C_B1: f64 = 0.1355;
 pub const SIGMA: f64 = 2.0 / 3.0;
@@ -144,13 +144,12 @@ struct WallCell {
     count: usize,
 }
 
-/// The SA state (ν̃) and its set-up data (wall distance, wall cells).
+/// The SA set-up data (wall distance, wall cells), built once. The state it advances, ν̃
+/// at the cells (padded layout, ghosts filled [m²/s]), is the flow's checkpointed state and
+/// is passed in (`initial_nu_tilde` gives its starting value); ν̃ⁿ⁺¹ is formed in a scratch
+/// array of the same size.
 #[derive(Clone, Debug)]
 pub struct SpalartAllmaras {
-    /// ν̃ at the cells, padded layout, ghosts filled [m²/s]. The state (checkpointed).
-    pub nu_tilde: Vec<f64>,
-    /// Scratch: ν̃ⁿ⁺¹ being formed.
-    next: Vec<f64>,
     /// Wall distance at the cell centres (padded; ∞ without a body), floored at
     /// `MIN_DISTANCE_FRACTION` of the cell's smallest width [m]. Set-up data.
     pub distance: Vec<f64>,
@@ -162,42 +161,38 @@ pub struct SpalartAllmaras {
 }
 
 impl SpalartAllmaras {
-    /// ν̃ = ν̃_∞ in every cell with fluid (0 in the others); the wall distance from `body`.
+    /// The wall distance from `body`; ν̃ starts from [`SpalartAllmaras::initial_nu_tilde`].
     /// `nu` must be > 0 (checked by the caller, `Turbulence::check`).
-    pub fn new(g: &Grid, mask: &Mask, body: &dyn Geometry, nu: f64) -> Self {
+    pub fn new(g: &Grid, body: &dyn Geometry, nu: f64) -> Self {
         let plane = g.stride[2];
         let rows = par::map_planes(0..g.dim[2], |kp| {
             let mut out = vec![f64::INFINITY; plane];
-            if !g.cell_range(2).contains(&kp) {
-                return out;
-            }
-            for jp in g.cell_range(1) {
-                for ip in g.cell_range(0) {
-                    let x = [g.centre[0][ip], g.centre[1][jp], g.centre[2][kp]];
-                    let w_min = g.width[0][ip].min(g.width[1][jp]).min(g.width[2][kp]);
-                    out[g.at(ip, jp, 0)] = body.distance(x).max(MIN_DISTANCE_FRACTION * w_min);
-                }
+            for ([ip, jp, _], idx) in g.cell_points_in_plane(kp) {
+                let x = [g.centre[0][ip], g.centre[1][jp], g.centre[2][kp]];
+                let w_min = g.width[0][ip].min(g.width[1][jp]).min(g.width[2][kp]);
+                out[idx - kp * plane] = body.distance(x).max(MIN_DISTANCE_FRACTION * w_min);
             }
             out
         });
         let distance: Vec<f64> = rows.into_iter().flatten().collect();
-        let nu_inf = FREESTREAM_RATIO * nu;
-        let nu_tilde: Vec<f64> = mask
-            .volume_fraction
-            .iter()
-            .map(|&vf| if vf > 0.0 { nu_inf } else { 0.0 })
-            .collect();
-        let mut sa = Self {
-            next: nu_tilde.clone(),
-            nu_tilde,
+        Self {
             distance,
             nu,
-            nu_inf,
+            nu_inf: FREESTREAM_RATIO * nu,
             wall_cells: Vec::new(),
             columns: Vec::new(),
-        };
-        sa.fill_ghosts(g);
-        sa
+        }
+    }
+
+    /// The starting ν̃: ν̃_∞ in every cell with fluid, 0 in the others, ghosts filled.
+    pub fn initial_nu_tilde(&self, g: &Grid, mask: &Mask) -> Vec<f64> {
+        let mut nu_tilde: Vec<f64> = mask
+            .volume_fraction
+            .iter()
+            .map(|&vf| if vf > 0.0 { self.nu_inf } else { 0.0 })
+            .collect();
+        self.fill_ghosts(g, &mut nu_tilde);
+        nu_tilde
     }
 
     /// Under `Wall::Model`: the cells either side of each column's face that hold fluid take
@@ -234,23 +229,23 @@ impl SpalartAllmaras {
         self.wall_cells.len()
     }
 
-    /// Largest ν̃ (serial fold: deterministic).
-    pub fn max_nu_tilde(&self) -> f64 {
-        self.nu_tilde.iter().cloned().fold(0.0, f64::max)
+    /// Largest ν̃ of `nu_tilde` (serial fold: deterministic).
+    pub fn max_nu_tilde(nu_tilde: &[f64]) -> f64 {
+        nu_tilde.iter().cloned().fold(0.0, f64::max)
     }
 
     /// Explicit Euler stability (and monotonicity) limit of the ν̃ diffusion: the diffusion's
     /// share of the monotone bound Δt Σ_d(|a_d|/Δx_d + 2K/Δx_d²) ≤ 1 is what convection at the
     /// flow's per-face Courant number ≤ 0.25 leaves over three directions, 0.25, so
     /// Δt ≤ 0.25 Δx²/(6K), K = (ν + ν̃_max)/σ.
-    pub fn diffusion_dt(&self, h_min: f64) -> f64 {
-        let k = (self.nu + self.max_nu_tilde()) / SIGMA;
+    pub fn diffusion_dt(&self, nu_tilde: &[f64], h_min: f64) -> f64 {
+        let k = (self.nu + Self::max_nu_tilde(nu_tilde)) / SIGMA;
         0.25 * h_min * h_min / (6.0 * k)
     }
 
     /// ν_t = ν̃ f_v1(ν̃/ν) over the whole padded array (ghosts included: ν̃'s are filled).
-    pub fn eddy_viscosity(&self, nu_t: &mut [f64]) {
-        let (nt, nu) = (&self.nu_tilde, self.nu);
+    pub fn eddy_viscosity(&self, nu_tilde: &[f64], nu_t: &mut [f64]) {
+        let (nt, nu) = (nu_tilde, self.nu);
         par::for_chunks(nu_t, |start, out| {
             for (i, o) in out.iter_mut().enumerate() {
                 let v = nt[start + i];
@@ -260,48 +255,51 @@ impl SpalartAllmaras {
     }
 
     /// Fill the ghost cells: ν̃_∞ at the far field, mirror at a symmetry plane.
-    pub fn fill_ghosts(&mut self, g: &Grid) {
-        let c = &mut self.nu_tilde;
+    /// (Each grid line along a direction is filled on its own: the order of the lines does
+    /// not matter.)
+    pub fn fill_ghosts(&self, g: &Grid, nu_tilde: &mut [f64]) {
+        let c = nu_tilde;
         for dir in 0..3 {
             let n = g.n[dir];
             let sdir = g.stride[dir];
-            let (a, b) = ((dir + 1) % 3, (dir + 2) % 3);
-            for ib in 0..g.dim[b] {
-                for ia in 0..g.dim[a] {
-                    let base = ia * g.stride[a] + ib * g.stride[b];
-                    for gh in 1..=PAD {
-                        c[base + (PAD - gh) * sdir] = match g.side[dir][0] {
-                            Side::Symmetry => c[base + (PAD + gh - 1).min(PAD + n - 1) * sdir],
-                            Side::FarField => self.nu_inf,
-                        };
-                    }
-                    for gi in PAD + n..g.dim[dir] {
-                        let mirror = (2 * (PAD + n) - 1).saturating_sub(gi).max(PAD);
-                        c[base + gi * sdir] = match g.side[dir][1] {
-                            Side::Symmetry => c[base + mirror * sdir],
-                            Side::FarField => self.nu_inf,
-                        };
-                    }
+            for base in g.line_starts(dir) {
+                for gh in 1..=PAD {
+                    c[base + (PAD - gh) * sdir] = match g.side[dir][0] {
+                        Side::Symmetry => c[base + (PAD + gh - 1).min(PAD + n - 1) * sdir],
+                        Side::FarField => self.nu_inf,
+                    };
+                }
+                for gi in PAD + n..g.dim[dir] {
+                    let mirror = (2 * (PAD + n) - 1).saturating_sub(gi).max(PAD);
+                    c[base + gi * sdir] = match g.side[dir][1] {
+                        Side::Symmetry => c[base + mirror * sdir],
+                        Side::FarField => self.nu_inf,
+                    };
                 }
             }
         }
     }
 
-    /// One step Δt from the velocity `u` (ghosts filled) in the frame `frame`; the wall
-    /// cells then take κ u_τ d from `wall_model`'s current τ_w; ghosts refilled.
+    /// One step Δt of `nu_tilde` from the velocity `u` (ghosts filled) in the frame `frame`;
+    /// the wall cells then take κ u_τ d from the wall model's current τ_w (its columns and
+    /// their profiles); ghosts refilled. `next` (the size of `nu_tilde`) is scratch: ν̃ⁿ⁺¹ is
+    /// formed there and the two are swapped.
+    #[allow(clippy::too_many_arguments)]
     pub fn advance(
-        &mut self,
+        &self,
         g: &Grid,
         mask: &Mask,
         u: &[Vec<f64>; 3],
         frame: &Frame,
         dt: f64,
-        wall_model: Option<&WallModel>,
+        wall_model: Option<(&WallModel, &Profiles)>,
+        nu_tilde: &mut Vec<f64>,
+        next: &mut Vec<f64>,
     ) {
         let plane = g.stride[2];
         {
-            let (nt, dist, nu) = (&self.nu_tilde, &self.distance, self.nu);
-            par::for_planes(&mut self.next, plane, g.cell_range(2), |kp, out| {
+            let (nt, dist, nu) = (&*nu_tilde, &self.distance, self.nu);
+            par::for_planes(next, plane, g.cell_range(2), |kp, out| {
                 let base = kp * plane;
                 for jp in g.cell_range(1) {
                     for ip in g.cell_range(0) {
@@ -317,14 +315,14 @@ impl SpalartAllmaras {
                 }
             });
         }
-        std::mem::swap(&mut self.nu_tilde, &mut self.next);
-        if let Some(wm) = wall_model {
+        std::mem::swap(nu_tilde, next);
+        if let Some((wm, profiles)) = wall_model {
             for wc in &self.wall_cells {
                 // τ_w vector: per component the mean of this cell's columns of it.
                 let (mut tau, mut count) = ([0.0; 3], [0usize; 3]);
                 for &c in &self.columns[wc.first..wc.first + wc.count] {
                     let comp = wm.columns[c].comp;
-                    tau[comp] += wm.stress(c);
+                    tau[comp] += wm.stress(profiles, c);
                     count[comp] += 1;
                 }
                 let mut t2 = 0.0;
@@ -335,10 +333,10 @@ impl SpalartAllmaras {
                     }
                 }
                 let u_tau = t2.sqrt().sqrt();
-                self.nu_tilde[wc.cell] = KAPPA * u_tau * self.distance[wc.cell];
+                nu_tilde[wc.cell] = KAPPA * u_tau * self.distance[wc.cell];
             }
         }
-        self.fill_ghosts(g);
+        self.fill_ghosts(g, nu_tilde);
     }
 }
 
@@ -464,7 +462,7 @@ mod tests {
             [[Side::FarField; 2]; 3],
         );
         let mask = Mask::new(&g, &NoBody, [0.0; 3], false).unwrap();
-        let sa = SpalartAllmaras::new(&g, &mask, &PlaneWall, nu);
+        let sa = SpalartAllmaras::new(&g, &PlaneWall, nu);
         // u_x on the x-faces at the cell-centre heights (ghost rows included).
         let mut u: [Vec<f64>; 3] = [vec![0.0; g.len], vec![0.0; g.len], vec![0.0; g.len]];
         let mut nt = vec![0.0; g.len];
@@ -539,22 +537,20 @@ mod tests {
         );
         let mask = Mask::new(&g, &NoBody, [0.0; 3], false).unwrap();
         let nu = 1e-6;
-        let mut sa = SpalartAllmaras::new(&g, &mask, &NoBody, nu);
+        let sa = SpalartAllmaras::new(&g, &NoBody, nu);
+        let mut nu_tilde = sa.initial_nu_tilde(&g, &mask);
+        let mut next = nu_tilde.clone();
         let u: [Vec<f64>; 3] = [vec![0.8; g.len], vec![0.0; g.len], vec![-0.3; g.len]];
         let frame = Frame {
             v: [1.0, 0.0, 0.2, 0.0, 0.3, 0.0],
             pivot: [0.05, 0.0, 0.0],
         };
         for _ in 0..5 {
-            sa.advance(&g, &mask, &u, &frame, 0.01, None);
+            sa.advance(&g, &mask, &u, &frame, 0.01, None, &mut nu_tilde, &mut next);
         }
-        for kp in g.cell_range(2) {
-            for jp in g.cell_range(1) {
-                for ip in g.cell_range(0) {
-                    let v = sa.nu_tilde[g.at(ip, jp, kp)];
-                    assert_eq!(v.to_bits(), (3.0 * nu).to_bits(), "({ip}, {jp}, {kp})");
-                }
-            }
+        for (p, idx) in g.cell_points() {
+            let v = nu_tilde[idx];
+            assert_eq!(v.to_bits(), (3.0 * nu).to_bits(), "{p:?}");
         }
     }
 }

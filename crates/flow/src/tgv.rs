@@ -48,15 +48,15 @@ pub fn tgv(n: usize, nu: f64, turbulence: Turbulence) -> Simulation {
 
 fn set_exact(sim: &mut Simulation, amp: f64) {
     let g = sim.grid().clone();
-    let flow = sim.flow_mut();
+    let u = sim.velocity_mut();
     for jp in PAD..PAD + g.n[1] + 1 {
         for ip in PAD..PAD + g.n[0] + 1 {
             let idx = g.at(ip, jp, PAD);
             if jp < PAD + g.n[1] {
-                flow.u[0][idx] = amp * g.edge[0][ip].sin() * g.centre[1][jp].cos();
+                u[0][idx] = amp * g.edge[0][ip].sin() * g.centre[1][jp].cos();
             }
             if ip < PAD + g.n[0] {
-                flow.u[1][idx] = -amp * g.centre[0][ip].cos() * g.edge[1][jp].sin();
+                u[1][idx] = -amp * g.centre[0][ip].cos() * g.edge[1][jp].sin();
             }
         }
     }
@@ -65,7 +65,7 @@ fn set_exact(sim: &mut Simulation, amp: f64) {
 /// Kinetic energy per unit density, Σ ½ u² · dual volume (x and y faces).
 pub fn energy(sim: &Simulation) -> f64 {
     let g = sim.grid();
-    let u = &sim.flow().u;
+    let u = sim.velocity();
     let mut e = 0.0;
     for jp in PAD..PAD + g.n[1] {
         for ip in PAD..PAD + g.n[0] {
@@ -84,7 +84,7 @@ pub fn energy(sim: &Simulation) -> f64 {
 /// RMS error of u_x against the exact solution at the current time.
 pub fn error(sim: &Simulation, nu: f64) -> f64 {
     let g = sim.grid();
-    let u = &sim.flow().u;
+    let u = sim.velocity();
     let amp = (-2.0 * nu * sim.time()).exp();
     let (mut s, mut cnt) = (0.0, 0.0);
     for jp in PAD..PAD + g.n[1] {
@@ -104,7 +104,7 @@ pub fn interior_ux(sim: &Simulation) -> Vec<f64> {
     let mut out = Vec::new();
     for jp in PAD..PAD + g.n[1] {
         for ip in PAD..PAD + g.n[0] + 1 {
-            out.push(sim.flow().u[0][g.at(ip, jp, PAD)]);
+            out.push(sim.velocity()[0][g.at(ip, jp, PAD)]);
         }
     }
     out

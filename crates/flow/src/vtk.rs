@@ -8,7 +8,7 @@
 //! - `.vtk`: legacy `RECTILINEAR_GRID`, `BINARY`, which the format defines as big endian
 //!   ("VTK File Formats", binary data section): the doubles are written with `to_be_bytes`.
 
-use crate::flow::Flow;
+use crate::flow::{Setup, State};
 use crate::grid::PAD;
 use crate::FlowError;
 use std::io::Write;
@@ -23,43 +23,36 @@ struct Snapshot {
     beta: Vec<f64>,
 }
 
-fn snapshot(flow: &Flow) -> Snapshot {
-    let g = &flow.grid;
-    let [nx, ny, nz] = g.n;
+fn snapshot(setup: &Setup, state: &State) -> Snapshot {
+    let g = &setup.grid;
     let s = g.stride;
+    let (u, beta) = (&state.u, &setup.mask.beta);
     let mut velocity = Vec::with_capacity(3 * g.cells());
-    let mut pressure = Vec::with_capacity(g.cells());
-    let mut beta = Vec::with_capacity(g.cells());
-    for k in 0..nz {
-        for j in 0..ny {
-            for i in 0..nx {
-                let c = g.cell_index(i, j, k);
-                let mut b = 0.0;
-                for d in 0..3 {
-                    velocity.push(0.5 * (flow.u[d][c] + flow.u[d][c + s[d]]));
-                    b += (flow.mask.beta[d][c] + flow.mask.beta[d][c + s[d]]) / 6.0;
-                }
-                // The pressure is stored in the Poisson layout (no ghost cells).
-                pressure.push(flow.p[i + nx * (j + ny * k)]);
-                beta.push(b);
-            }
+    let mut beta_cells = Vec::with_capacity(g.cells());
+    for (_, idx) in g.cell_points() {
+        let mut b = 0.0;
+        for d in 0..3 {
+            velocity.push(0.5 * (u[d][idx] + u[d][idx + s[d]]));
+            b += (beta[d][idx] + beta[d][idx + s[d]]) / 6.0;
         }
+        beta_cells.push(b);
     }
     Snapshot {
         n: g.n,
         edges: [0, 1, 2].map(|d| g.edge[d][PAD..=PAD + g.n[d]].to_vec()),
         velocity,
-        pressure,
-        beta,
+        // Stored in the Poisson layout (cells x fastest, no ghosts): the snapshot's order.
+        pressure: state.p.clone(),
+        beta: beta_cells,
     }
 }
 
-/// Write `flow` to `path` (the extension picks the format: `.vtr` XML, `.vtk` legacy),
+/// Write the flow to `path` (the extension picks the format: `.vtr` XML, `.vtk` legacy),
 /// atomically (temporary file, then rename).
-pub fn write(flow: &Flow, path: &Path) -> Result<(), FlowError> {
+pub(crate) fn write(setup: &Setup, state: &State, path: &Path) -> Result<(), FlowError> {
     let bytes = match path.extension().and_then(|e| e.to_str()) {
-        Some("vtr") => xml(&snapshot(flow)),
-        Some("vtk") => legacy(&snapshot(flow)),
+        Some("vtr") => xml(&snapshot(setup, state)),
+        Some("vtk") => legacy(&snapshot(setup, state)),
         _ => {
             return Err(FlowError::Io(std::io::Error::new(
                 std::io::ErrorKind::InvalidInput,

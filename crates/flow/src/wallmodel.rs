@@ -67,7 +67,8 @@ pub struct Column {
     pub unit_load: [f64; 6],
 }
 
-/// The wall columns of one flow and their state.
+/// The wall columns of one flow: their set-up, built once from the mask (the profiles they
+/// carry are the flow's state, [`Profiles`]).
 #[derive(Clone, Debug)]
 pub struct WallModel {
     pub columns: Vec<Column>,
@@ -75,7 +76,13 @@ pub struct WallModel {
     nu: f64,
     /// Node positions as fractions of the height (0 at the wall, 1 at the matching height).
     eta: [f64; NODES],
-    /// Deficit profiles v = U_e − u_rel at t^n and t^{n−1}, `NODES` per column [m/s].
+}
+
+/// The columns' state: deficit profiles v = U_e − u_rel at t^n and t^{n−1}, `NODES` per
+/// column in column order [m/s]. Part of the flow's checkpointed state (both levels: the
+/// BDF2 step reads t^{n−1}).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Profiles {
     pub v: Vec<f64>,
     pub v_prev: Vec<f64>,
 }
@@ -125,20 +132,26 @@ impl WallModel {
                 columns.push(col);
             }
         }
-        let n = columns.len() * NODES;
         Self {
             columns,
             layer,
             nu,
             eta: stretched_nodes(),
+        }
+    }
+
+    /// The profiles at rest (zero deficit), sized for these columns: the initial state.
+    pub fn initial_profiles(&self) -> Profiles {
+        let n = self.columns.len() * NODES;
+        Profiles {
             v: vec![0.0; n],
             v_prev: vec![0.0; n],
         }
     }
 
     /// τ_w/ρ of column c at t^n [m²/s²] (along the column's component, on the body).
-    pub fn stress(&self, c: usize) -> f64 {
-        self.stress_of(c, &self.v)
+    pub fn stress(&self, profiles: &Profiles, c: usize) -> f64 {
+        self.stress_of(c, &profiles.v)
     }
 
     fn stress_of(&self, c: usize, v: &[f64]) -> f64 {
@@ -152,6 +165,7 @@ impl WallModel {
     /// the same terms), times ρ (no symmetry factor).
     pub fn add_source(
         &self,
+        profiles: &Profiles,
         rhs: &mut [Vec<f64>; 3],
         rho: f64,
         c_new: f64,
@@ -159,10 +173,10 @@ impl WallModel {
     ) -> [f64; 6] {
         let mut load = [0.0; 6];
         for (c, col) in self.columns.iter().enumerate() {
-            let tau = self.stress_of(c, &self.v);
+            let tau = self.stress_of(c, &profiles.v);
             rhs[col.comp][col.padded] -= col.area_over_volume * tau;
             let tau_old = if c_old != 0.0 {
-                self.stress_of(c, &self.v_prev)
+                self.stress_of(c, &profiles.v_prev)
             } else {
                 0.0
             };
@@ -177,7 +191,8 @@ impl WallModel {
     /// Advance every column to t^{n+1} with the wall value U_e = u^{n+1}_f − w_f(V^{n+1}).
     /// `dt_prev`: the previous step (None: first step, backward Euler).
     pub fn advance(
-        &mut self,
+        &self,
+        profiles: &mut Profiles,
         u: &[Vec<f64>; 3],
         v_body: &[f64; 6],
         pivot: [f64; 3],
@@ -192,16 +207,16 @@ impl WallModel {
             let range = c * NODES..(c + 1) * NODES;
             let new = step_column(
                 &y,
-                &self.v[range.clone()],
-                &self.v_prev[range.clone()],
+                &profiles.v[range.clone()],
+                &profiles.v_prev[range.clone()],
                 u_e,
                 self.nu,
                 self.layer,
                 dt,
                 dt_prev,
             );
-            self.v_prev[range.clone()].copy_from_slice(&self.v[range.clone()]);
-            self.v[range].copy_from_slice(&new);
+            profiles.v_prev[range.clone()].copy_from_slice(&profiles.v[range.clone()]);
+            profiles.v[range].copy_from_slice(&new);
         }
     }
 }

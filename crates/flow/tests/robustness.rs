@@ -152,9 +152,9 @@ fn checkpoint_restart_continues_bit_for_bit() {
     assert_eq!(a.state(), b.state());
     assert_eq!(a.time().to_bits(), b.time().to_bits());
     for d in 0..3 {
-        assert!(a.flow().u[d]
+        assert!(a.velocity()[d]
             .iter()
-            .zip(&b.flow().u[d])
+            .zip(&b.velocity()[d])
             .all(|(x, y)| x.to_bits() == y.to_bits()));
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -170,7 +170,7 @@ fn one_and_two_threads_agree_bit_for_bit() {
         pool.install(|| {
             let mut sim = Simulation::new(case()).unwrap();
             let forces = run(&mut sim, 6);
-            (forces, sim.flow().u[0].clone(), *sim.state())
+            (forces, sim.velocity()[0].clone(), *sim.state())
         })
     };
     let (f1, u1, s1) = go(1);

@@ -4,6 +4,7 @@
 //! src/spalart_allmaras.rs.
 
 mod common;
+use flow::spalart_allmaras::SpalartAllmaras;
 use flow::{FlowError, Simulation, Turbulence, Wall, WallLayer};
 
 /// Sphere D = 1 m towed at 1 m/s, Re = 10⁶, 8 cells/D, far field 4 D: 4 500 cells.
@@ -33,28 +34,28 @@ fn bits(v: &[f64]) -> Vec<u64> {
 fn towed_sphere_grows_an_eddy_viscosity_at_the_wall() {
     let mut sim = Simulation::new(case()).unwrap();
     run(&mut sim, 20);
-    let flow = sim.flow();
-    let sa = flow.sa.as_ref().unwrap();
+    let sa = sim.spalart_allmaras().unwrap();
+    let nu_tilde = sim.nu_tilde().unwrap();
     let nu = 1e-6;
     assert!(sa.wall_cell_count() > 0);
-    assert!(sa.nu_tilde.iter().all(|x| x.is_finite() && *x >= 0.0));
+    assert!(nu_tilde.iter().all(|x| x.is_finite() && *x >= 0.0));
     // The wall cells hold κ u_τ d, with u_τ ~ 0.04–0.1 U (a young layer) and d up to a cell,
     // 0.125 m: ν̃ ~ 10⁻³, 10³ ν; ask for ≥ 50 ν.
-    let max = sa.max_nu_tilde();
+    let max = SpalartAllmaras::max_nu_tilde(nu_tilde);
     eprintln!("max ν̃ = {max:.3e} m²/s = {:.1} ν", max / nu);
     assert!(max > 50.0 * nu, "{max}");
     // ν_t = ν̃ f_v1 ≤ ν̃ everywhere.
-    assert!(flow
-        .nu_t
+    assert!(sim
+        .eddy_viscosity()
         .iter()
-        .zip(&sa.nu_tilde)
+        .zip(nu_tilde)
         .all(|(t, n)| *t <= *n && *t >= 0.0));
     // The free stream ahead of the body (it moves along +x) keeps ν̃_∞ = 3ν: the cell on the
     // axis 4 R ahead sees only irrotational flow and a destruction rate c_w1 f_w ν̃/d² ~ 1e-5/s
     // (d = 1.5 m), so ν̃ moves ≤ 1e-5 relative in 0.4 s; the inflow is ν̃_∞ itself.
     let g = sim.grid();
     let (ip, jp, kp) = ((0..g.dim[0]).find(|&i| g.centre[0][i] > 2.0).unwrap(), 2, 2);
-    let v = sa.nu_tilde[g.at(ip, jp, kp)];
+    let v = nu_tilde[g.at(ip, jp, kp)];
     assert!((v / (3.0 * nu) - 1.0).abs() < 1e-5, "{v}");
 }
 
@@ -72,9 +73,8 @@ fn restart_and_threads_are_bit_exact() {
     let tail_b = run(&mut b, 4);
     assert_eq!(tail_a, tail_b);
     assert_eq!(a.state(), b.state());
-    let (sa_a, sa_b) = (a.flow().sa.as_ref().unwrap(), b.flow().sa.as_ref().unwrap());
-    assert_eq!(bits(&sa_a.nu_tilde), bits(&sa_b.nu_tilde));
-    assert_eq!(bits(&a.flow().nu_t), bits(&b.flow().nu_t));
+    assert_eq!(bits(a.nu_tilde().unwrap()), bits(b.nu_tilde().unwrap()));
+    assert_eq!(bits(a.eddy_viscosity()), bits(b.eddy_viscosity()));
 
     // A laminar case must refuse the SA checkpoint by name, not read it as its own.
     let mut lam = case();
@@ -92,8 +92,11 @@ fn restart_and_threads_are_bit_exact() {
         pool.install(|| {
             let mut sim = Simulation::new(case()).unwrap();
             let forces = run(&mut sim, 6);
-            let sa = sim.flow().sa.as_ref().unwrap();
-            (forces, bits(&sim.flow().u[0]), bits(&sa.nu_tilde))
+            (
+                forces,
+                bits(&sim.velocity()[0]),
+                bits(sim.nu_tilde().unwrap()),
+            )
         })
     };
     let (f1, u1, n1) = go(1);
@@ -132,11 +135,12 @@ fn no_slip_and_free_slip_run_with_the_wall_through_d() {
         c.wall = wall;
         let mut sim = Simulation::new(c).unwrap();
         run(&mut sim, 10);
-        let sa = sim.flow().sa.as_ref().unwrap();
+        let sa = sim.spalart_allmaras().unwrap();
+        let nu_tilde = sim.nu_tilde().unwrap();
         assert_eq!(sa.wall_cell_count(), 0);
-        assert!(sa.nu_tilde.iter().all(|x| x.is_finite() && *x >= 0.0));
+        assert!(nu_tilde.iter().all(|x| x.is_finite() && *x >= 0.0));
         assert!(
-            sa.max_nu_tilde() > 3e-6,
+            SpalartAllmaras::max_nu_tilde(nu_tilde) > 3e-6,
             "the resolved vorticity produces ν̃"
         );
     }

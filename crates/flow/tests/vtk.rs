@@ -19,7 +19,7 @@ fn snapshot_sim() -> Simulation {
 /// Expected arrays: edges per direction, then u (3 per cell), p and β per cell, x fastest.
 fn expected(sim: &Simulation) -> ([Vec<f64>; 3], Vec<f64>, Vec<f64>, Vec<f64>) {
     let g = sim.grid();
-    let f = sim.flow();
+    let (uf, bf) = (sim.velocity(), &sim.mask().beta);
     let edges = [0, 1, 2].map(|d| g.edge[d][PAD..=PAD + g.n[d]].to_vec());
     let (mut u, mut p, mut beta) = (vec![], vec![], vec![]);
     for k in 0..g.n[2] {
@@ -28,11 +28,11 @@ fn expected(sim: &Simulation) -> ([Vec<f64>; 3], Vec<f64>, Vec<f64>, Vec<f64>) {
                 let c = g.cell_index(i, j, k);
                 let mut b = 0.0;
                 for d in 0..3 {
-                    u.push(0.5 * (f.u[d][c] + f.u[d][c + g.stride[d]]));
-                    b += (f.mask.beta[d][c] + f.mask.beta[d][c + g.stride[d]]) / 6.0;
+                    u.push(0.5 * (uf[d][c] + uf[d][c + g.stride[d]]));
+                    b += (bf[d][c] + bf[d][c + g.stride[d]]) / 6.0;
                 }
                 // The pressure is stored in the Poisson layout (no ghost cells).
-                p.push(f.p[i + g.n[0] * (j + g.n[1] * k)]);
+                p.push(sim.pressure()[i + g.n[0] * (j + g.n[1] * k)]);
                 beta.push(b);
             }
         }

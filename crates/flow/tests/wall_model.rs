@@ -12,7 +12,7 @@ const MODEL: Wall = Wall::Model(WallLayer::Laminar);
 #[test]
 fn the_links_stand_for_the_wetted_area() {
     let sim = Simulation::new(common::sphere(16.0, 1e-6, MODEL)).unwrap();
-    let wm = sim.flow().wall_model.as_ref().unwrap();
+    let wm = sim.wall_model().unwrap();
     let r: f64 = 0.5;
     for comp in 0..3 {
         let area: f64 = wm
@@ -231,8 +231,8 @@ fn wall_model_restart_and_threads_are_bit_exact() {
     let tail_b = run(&mut b, 4);
     assert_eq!(tail_a, tail_b);
     assert_eq!(a.state(), b.state());
-    let wa = a.flow().wall_model.as_ref().unwrap();
-    let wb = b.flow().wall_model.as_ref().unwrap();
+    let wa = a.wall_profiles().unwrap();
+    let wb = b.wall_profiles().unwrap();
     assert!(wa
         .v
         .iter()
@@ -248,7 +248,7 @@ fn wall_model_restart_and_threads_are_bit_exact() {
         pool.install(|| {
             let mut sim = Simulation::new(case()).unwrap();
             let forces = run(&mut sim, 6);
-            (forces, sim.flow().u[0].clone(), *sim.state())
+            (forces, sim.velocity()[0].clone(), *sim.state())
         })
     };
     let (f1, u1, s1) = go(1);

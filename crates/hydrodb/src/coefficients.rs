@@ -49,7 +49,7 @@ pub struct WallReport {
 
 /// The wall report of a finished tow.
 pub fn wall_report(sim: &Simulation, nu: f64, component: usize) -> Option<WallReport> {
-    let wm = sim.flow().wall_model.as_ref()?;
+    let (wm, profiles) = (sim.wall_model()?, sim.wall_profiles()?);
     let r = flow::wallmodel::GROWTH;
     let n = flow::wallmodel::INTERVALS as i32;
     let first = (r - 1.0) / (r.powi(n) - 1.0);
@@ -60,7 +60,7 @@ pub fn wall_report(sim: &Simulation, nu: f64, component: usize) -> Option<WallRe
         if col.comp != component {
             continue;
         }
-        let u_tau = wm.stress(c).abs().sqrt();
+        let u_tau = wm.stress(profiles, c).abs().sqrt();
         let y = u_tau * col.height / nu;
         yp.push(y);
         first_max = first_max.max(first * y);
