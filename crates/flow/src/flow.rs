@@ -390,20 +390,12 @@ pub(crate) fn predict(
         let (u, rhs, prev) = (&state.u[d], &work.rhs[d], &state.rhs_prev[d]);
         par::for_planes(&mut work.ustar[d], plane, PAD..hi, |kp, out| {
             let base = kp * plane;
-            let mut hi_ij = [PAD + g.n[0], PAD + g.n[1]];
-            if d < 2 {
-                hi_ij[d] += 1;
-            }
-            for jp in PAD..hi_ij[1] {
-                for ip in PAD..hi_ij[0] {
-                    let idx = g.at(ip, jp, kp);
-                    let pd = [ip, jp, kp][d];
-                    out[idx - base] = if g.on_symmetry_face(d, pd) {
-                        0.0
-                    } else {
-                        u[idx] + dt * (c_new * rhs[idx] - c_old * prev[idx])
-                    };
-                }
+            for (p, idx) in g.face_points_in_plane(d, kp) {
+                out[idx - base] = if g.on_symmetry_face(d, p[d]) {
+                    0.0
+                } else {
+                    u[idx] + dt * (c_new * rhs[idx] - c_old * prev[idx])
+                };
             }
         });
     }

@@ -14,7 +14,7 @@
 //! velocity, convection.rs). S = |∇×u| is the vorticity of the absolute (inertial) velocity,
 //! which is the unknown: that is the inertial-frame vorticity the model was calibrated on.
 //!
-//! Discretisation (cell centres, padded layout like `Flow::nu_t`):
+//! Discretisation (cell centres, padded layout like ν_t, `Workspace::nu_t`):
 //! - convection: first-order upwind in advective form, Σ_in |a_f| β_f (ν̃_nb − ν̃_c)/Δx. First
 //!   order because ν̃ has a sharp edge at the boundary-layer and wake edge, where higher-order
 //!   upwinding without a limiter undershoots below 0 and SA is ill-posed for ν̃ < 0; with
@@ -301,17 +301,13 @@ impl SpalartAllmaras {
             let (nt, dist, nu) = (&*nu_tilde, &self.distance, self.nu);
             par::for_planes(next, plane, g.cell_range(2), |kp, out| {
                 let base = kp * plane;
-                for jp in g.cell_range(1) {
-                    for ip in g.cell_range(0) {
-                        let idx = g.at(ip, jp, kp);
-                        out[idx - base] = if mask.volume_fraction[idx] > 0.0 {
-                            let (explicit, dcoef) =
-                                rate(g, mask, u, nt, dist, nu, frame, idx, [ip, jp, kp]);
-                            (nt[idx] + dt * explicit).max(0.0) / (1.0 + dt * dcoef)
-                        } else {
-                            0.0
-                        };
-                    }
+                for (p, idx) in g.cell_points_in_plane(kp) {
+                    out[idx - base] = if mask.volume_fraction[idx] > 0.0 {
+                        let (explicit, dcoef) = rate(g, mask, u, nt, dist, nu, frame, idx, p);
+                        (nt[idx] + dt * explicit).max(0.0) / (1.0 + dt * dcoef)
+                    } else {
+                        0.0
+                    };
                 }
             });
         }
@@ -466,14 +462,10 @@ mod tests {
         // u_x on the x-faces at the cell-centre heights (ghost rows included).
         let mut u: [Vec<f64>; 3] = [vec![0.0; g.len], vec![0.0; g.len], vec![0.0; g.len]];
         let mut nt = vec![0.0; g.len];
-        for kp in 0..g.dim[2] {
-            for jp in 0..g.dim[1] {
-                for ip in 0..g.dim[0] {
-                    let y = g.centre[1][jp];
-                    u[0][g.at(ip, jp, kp)] = u_tau / KAPPA * (y / y0).ln();
-                    nt[g.at(ip, jp, kp)] = KAPPA * u_tau * y;
-                }
-            }
+        for ([_, jp, _], idx) in g.points([0; 3], g.dim) {
+            let y = g.centre[1][jp];
+            u[0][idx] = u_tau / KAPPA * (y / y0).ln();
+            nt[idx] = KAPPA * u_tau * y;
         }
         let frame = Frame {
             v: [0.0; 6],

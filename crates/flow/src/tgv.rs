@@ -49,16 +49,11 @@ pub fn tgv(n: usize, nu: f64, turbulence: Turbulence) -> Simulation {
 fn set_exact(sim: &mut Simulation, amp: f64) {
     let g = sim.grid().clone();
     let u = sim.velocity_mut();
-    for jp in PAD..PAD + g.n[1] + 1 {
-        for ip in PAD..PAD + g.n[0] + 1 {
-            let idx = g.at(ip, jp, PAD);
-            if jp < PAD + g.n[1] {
-                u[0][idx] = amp * g.edge[0][ip].sin() * g.centre[1][jp].cos();
-            }
-            if ip < PAD + g.n[0] {
-                u[1][idx] = -amp * g.centre[0][ip].cos() * g.edge[1][jp].sin();
-            }
-        }
+    for ([ip, jp, _], idx) in g.face_points_in_plane(0, PAD) {
+        u[0][idx] = amp * g.edge[0][ip].sin() * g.centre[1][jp].cos();
+    }
+    for ([ip, jp, _], idx) in g.face_points_in_plane(1, PAD) {
+        u[1][idx] = -amp * g.centre[0][ip].cos() * g.edge[1][jp].sin();
     }
 }
 
@@ -67,16 +62,12 @@ pub fn energy(sim: &Simulation) -> f64 {
     let g = sim.grid();
     let u = sim.velocity();
     let mut e = 0.0;
-    for jp in PAD..PAD + g.n[1] {
-        for ip in PAD..PAD + g.n[0] {
-            let idx = g.at(ip, jp, PAD);
-            let vol = g.width[0][ip] * g.width[1][jp] * g.width[2][PAD];
-            // Mean of the two faces' squares per direction: the cell's share.
-            let ux = 0.5 * (u[0][idx] * u[0][idx] + u[0][idx + 1] * u[0][idx + 1]);
-            let uy =
-                0.5 * (u[1][idx] * u[1][idx] + u[1][idx + g.stride[1]] * u[1][idx + g.stride[1]]);
-            e += 0.5 * (ux + uy) * vol;
-        }
+    for ([ip, jp, _], idx) in g.cell_points_in_plane(PAD) {
+        let vol = g.width[0][ip] * g.width[1][jp] * g.width[2][PAD];
+        // Mean of the two faces' squares per direction: the cell's share.
+        let ux = 0.5 * (u[0][idx] * u[0][idx] + u[0][idx + 1] * u[0][idx + 1]);
+        let uy = 0.5 * (u[1][idx] * u[1][idx] + u[1][idx + g.stride[1]] * u[1][idx + g.stride[1]]);
+        e += 0.5 * (ux + uy) * vol;
     }
     e
 }
@@ -87,13 +78,10 @@ pub fn error(sim: &Simulation, nu: f64) -> f64 {
     let u = sim.velocity();
     let amp = (-2.0 * nu * sim.time()).exp();
     let (mut s, mut cnt) = (0.0, 0.0);
-    for jp in PAD..PAD + g.n[1] {
-        for ip in PAD..PAD + g.n[0] + 1 {
-            let idx = g.at(ip, jp, PAD);
-            let ex = amp * g.edge[0][ip].sin() * g.centre[1][jp].cos();
-            s += (u[0][idx] - ex).powi(2);
-            cnt += 1.0;
-        }
+    for ([ip, jp, _], idx) in g.face_points_in_plane(0, PAD) {
+        let ex = amp * g.edge[0][ip].sin() * g.centre[1][jp].cos();
+        s += (u[0][idx] - ex).powi(2);
+        cnt += 1.0;
     }
     (s / cnt).sqrt()
 }
@@ -101,13 +89,10 @@ pub fn error(sim: &Simulation, nu: f64) -> f64 {
 /// u_x on the physical faces (the ghosts hold the previous step's mirror images).
 pub fn interior_ux(sim: &Simulation) -> Vec<f64> {
     let g = sim.grid();
-    let mut out = Vec::new();
-    for jp in PAD..PAD + g.n[1] {
-        for ip in PAD..PAD + g.n[0] + 1 {
-            out.push(sim.velocity()[0][g.at(ip, jp, PAD)]);
-        }
-    }
-    out
+    let u = sim.velocity();
+    g.face_points_in_plane(0, PAD)
+        .map(|(_, idx)| u[0][idx])
+        .collect()
 }
 
 /// Run to t_end with steps of about dt (an integer number of them).
