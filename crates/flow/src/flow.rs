@@ -248,7 +248,7 @@ pub fn fill_ghosts(grid: &Grid, u: &mut [Vec<f64>; 3]) {
         for comp in 0..3 {
             let field = &mut u[comp];
             let normal = comp == dir;
-            for base in grid.line_starts(dir) {
+            grid.line_starts(dir).for_each(|base| {
                 let at = |i: usize| base + i * sdir;
                 for (s, side) in grid.side[dir].iter().enumerate() {
                     match (side, normal) {
@@ -296,7 +296,7 @@ pub fn fill_ghosts(grid: &Grid, u: &mut [Vec<f64>; 3]) {
                         }
                     }
                 }
-            }
+            });
         }
     }
 }
@@ -306,14 +306,14 @@ fn fill_cell_ghosts(grid: &Grid, c: &mut [f64]) {
     for dir in 0..3 {
         let n = grid.n[dir];
         let sdir = grid.stride[dir];
-        for base in grid.line_starts(dir) {
+        grid.line_starts(dir).for_each(|base| {
             for g in 0..PAD {
                 c[base + g * sdir] = c[base + PAD * sdir];
             }
             for gi in PAD + n..grid.dim[dir] {
                 c[base + gi * sdir] = c[base + (PAD + n - 1) * sdir];
             }
-        }
+        });
     }
 }
 
@@ -390,12 +390,22 @@ pub(crate) fn predict(
         let (u, rhs, prev) = (&state.u[d], &work.rhs[d], &state.rhs_prev[d]);
         par::for_planes(&mut work.ustar[d], plane, PAD..hi, |kp, out| {
             let base = kp * plane;
-            for (p, idx) in g.face_points_in_plane(d, kp) {
-                out[idx - base] = if g.on_symmetry_face(d, p[d]) {
-                    0.0
-                } else {
-                    u[idx] + dt * (c_new * rhs[idx] - c_old * prev[idx])
-                };
+            // A row loop, not `Grid::face_points`: the step's bulk loops keep their hand-written
+            // rows (the point iterator cost ~2 % of the step's instructions here).
+            let mut hi_ij = [PAD + g.n[0], PAD + g.n[1]];
+            if d < 2 {
+                hi_ij[d] += 1;
+            }
+            for jp in PAD..hi_ij[1] {
+                for ip in PAD..hi_ij[0] {
+                    let idx = g.at(ip, jp, kp);
+                    let pd = [ip, jp, kp][d];
+                    out[idx - base] = if g.on_symmetry_face(d, pd) {
+                        0.0
+                    } else {
+                        u[idx] + dt * (c_new * rhs[idx] - c_old * prev[idx])
+                    };
+                }
             }
         });
     }

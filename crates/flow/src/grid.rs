@@ -313,7 +313,43 @@ impl Iterator for Points {
         }
         Some((p, p[0] + self.stride[1] * p[1] + self.stride[2] * p[2]))
     }
+
+    /// The triple loop itself (what `for_each`, `map(…).collect()`, `sum` and the like run):
+    /// no per-point carry test, so a loop written with `for_each` compiles as the hand
+    /// loop did (`next` above serves `for` loops, in the set-up and checks).
+    #[inline]
+    fn fold<B, F: FnMut(B, Self::Item) -> B>(self, init: B, mut f: F) -> B {
+        let mut acc = init;
+        let (lo, hi, s) = (self.lo, self.hi, self.stride);
+        // From the current position (a partly consumed iterator goes on where it stopped).
+        let [mut i0, mut j0, k0] = self.at;
+        for kp in k0..hi[2] {
+            for jp in j0..hi[1] {
+                let row = s[1] * jp + s[2] * kp;
+                for ip in i0..hi[0] {
+                    acc = f(acc, ([ip, jp, kp], row + ip));
+                }
+                i0 = lo[0];
+            }
+            j0 = lo[1];
+        }
+        acc
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let n = if self.at[2] >= self.hi[2] {
+            0
+        } else {
+            let w = [0, 1].map(|d| self.hi[d] - self.lo[d]);
+            let whole_planes = self.hi[2] - self.at[2] - 1;
+            let rows_left = self.hi[1] - self.at[1] - 1;
+            whole_planes * w[0] * w[1] + rows_left * w[0] + (self.hi[0] - self.at[0])
+        };
+        (n, Some(n))
+    }
 }
+
+impl ExactSizeIterator for Points {}
 
 #[cfg(test)]
 mod tests {
@@ -359,6 +395,23 @@ mod tests {
                 }
             }
             assert_eq!(g.face_points(d).collect::<Vec<_>>(), want);
+            assert_eq!(g.face_points(d).len(), want.len());
+            // `fold` (internal iteration) = `next`, also from a partly consumed iterator.
+            let mut by_next = Vec::new();
+            for x in g.face_points(d) {
+                by_next.push(x);
+            }
+            assert_eq!(by_next, want);
+            for skip in [1, g.n[0] + 3, want.len() / 2, want.len() - 1] {
+                let mut it = g.face_points(d);
+                for _ in 0..skip {
+                    it.next();
+                }
+                assert_eq!(it.len(), want.len() - skip);
+                let mut rest = Vec::new();
+                it.for_each(|x| rest.push(x));
+                assert_eq!(rest, want[skip..]);
+            }
             let by_plane: Vec<_> = (0..g.dim[2])
                 .flat_map(|kp| g.face_points_in_plane(d, kp))
                 .collect();

@@ -18,16 +18,21 @@ pub fn divergence(g: &Grid, mask: &Mask, u: &[Vec<f64>; 3], scale: f64, out: &mu
     let s = g.stride;
     let plane = nx * ny;
     par::for_planes(out, plane, 0..g.n[2], |k, o| {
-        // The plane's cells in storage order are its Poisson cells in order.
-        for (n, ([ip, jp, kp], c)) in g.cell_points_in_plane(k + PAD).enumerate() {
-            let w = [g.width[0][ip], g.width[1][jp], g.width[2][kp]];
-            let mut div = 0.0;
-            for d in 0..3 {
-                let area = w[(d + 1) % 3] * w[(d + 2) % 3];
-                let (b, v) = (&mask.beta[d], &u[d]);
-                div += area * (b[c + s[d]] * v[c + s[d]] - b[c] * v[c]);
+        let kp = k + PAD;
+        for j in 0..ny {
+            let jp = j + PAD;
+            for i in 0..nx {
+                let ip = i + PAD;
+                let c = g.at(ip, jp, kp);
+                let w = [g.width[0][ip], g.width[1][jp], g.width[2][kp]];
+                let mut div = 0.0;
+                for d in 0..3 {
+                    let area = w[(d + 1) % 3] * w[(d + 2) % 3];
+                    let (b, v) = (&mask.beta[d], &u[d]);
+                    div += area * (b[c + s[d]] * v[c + s[d]] - b[c] * v[c]);
+                }
+                o[i + nx * j] = scale * div;
             }
-            o[n] = scale * div;
         }
     });
 }
@@ -66,16 +71,24 @@ pub fn correct(
         let (us, beta, inv_dist) = (&ustar[d], &mask.beta[d], &mask.inv_dist[d]);
         par::for_planes(&mut u[d], plane, PAD..hi, |kp, o| {
             let base = kp * plane;
-            for (p, idx) in g.face_points_in_plane(d, kp) {
-                o[idx - base] = if g.on_symmetry_face(d, p[d]) {
-                    0.0
-                } else if beta[idx] > 0.0 {
-                    let mut lo = p;
-                    lo[d] -= 1;
-                    us[idx] - dt_over_rho * (p_at(p) - p_at(lo)) * inv_dist[idx]
-                } else {
-                    us[idx]
-                };
+            let mut hi_ij = [PAD + g.n[0], PAD + g.n[1]];
+            if d < 2 {
+                hi_ij[d] += 1;
+            }
+            for jp in PAD..hi_ij[1] {
+                for ip in PAD..hi_ij[0] {
+                    let idx = g.at(ip, jp, kp);
+                    let pd = [ip, jp, kp][d];
+                    o[idx - base] = if g.on_symmetry_face(d, pd) {
+                        0.0
+                    } else if beta[idx] > 0.0 {
+                        let mut lo = [ip, jp, kp];
+                        lo[d] -= 1;
+                        us[idx] - dt_over_rho * (p_at([ip, jp, kp]) - p_at(lo)) * inv_dist[idx]
+                    } else {
+                        us[idx]
+                    };
+                }
             }
         });
     }

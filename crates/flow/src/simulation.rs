@@ -569,10 +569,18 @@ impl Simulation {
             crate::par::max_planes(&mut self.work.partials, PAD..PAD + g.n[2] + 1, |kp| {
                 let mut best = (f64::NEG_INFINITY, 0);
                 for d in 0..3 {
-                    for (_, idx) in g.face_points_in_plane(d, kp) {
-                        let a = u[d][idx].abs();
-                        if a.is_nan() && !best.0.is_nan() || a > best.0 {
-                            best = (a, idx * 3 + d);
+                    // Row loops (in the step: see `flow::predict`'s u* loop).
+                    let hi = g.face_end(d);
+                    if kp >= hi[2] {
+                        continue;
+                    }
+                    for jp in PAD..hi[1] {
+                        for ip in PAD..hi[0] {
+                            let idx = g.at(ip, jp, kp);
+                            let a = u[d][idx].abs();
+                            if a.is_nan() && !best.0.is_nan() || a > best.0 {
+                                best = (a, idx * 3 + d);
+                            }
                         }
                     }
                 }

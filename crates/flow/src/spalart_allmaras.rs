@@ -262,7 +262,7 @@ impl SpalartAllmaras {
         for dir in 0..3 {
             let n = g.n[dir];
             let sdir = g.stride[dir];
-            for base in g.line_starts(dir) {
+            g.line_starts(dir).for_each(|base| {
                 for gh in 1..=PAD {
                     c[base + (PAD - gh) * sdir] = match g.side[dir][0] {
                         Side::Symmetry => c[base + (PAD + gh - 1).min(PAD + n - 1) * sdir],
@@ -276,7 +276,7 @@ impl SpalartAllmaras {
                         Side::FarField => self.nu_inf,
                     };
                 }
-            }
+            });
         }
     }
 
@@ -301,13 +301,17 @@ impl SpalartAllmaras {
             let (nt, dist, nu) = (&*nu_tilde, &self.distance, self.nu);
             par::for_planes(next, plane, g.cell_range(2), |kp, out| {
                 let base = kp * plane;
-                for (p, idx) in g.cell_points_in_plane(kp) {
-                    out[idx - base] = if mask.volume_fraction[idx] > 0.0 {
-                        let (explicit, dcoef) = rate(g, mask, u, nt, dist, nu, frame, idx, p);
-                        (nt[idx] + dt * explicit).max(0.0) / (1.0 + dt * dcoef)
-                    } else {
-                        0.0
-                    };
+                for jp in g.cell_range(1) {
+                    for ip in g.cell_range(0) {
+                        let idx = g.at(ip, jp, kp);
+                        out[idx - base] = if mask.volume_fraction[idx] > 0.0 {
+                            let (explicit, dcoef) =
+                                rate(g, mask, u, nt, dist, nu, frame, idx, [ip, jp, kp]);
+                            (nt[idx] + dt * explicit).max(0.0) / (1.0 + dt * dcoef)
+                        } else {
+                            0.0
+                        };
+                    }
                 }
             });
         }
