@@ -275,7 +275,9 @@ impl Grid {
 /// over them reads and writes memory in sequence and a reduction over them keeps the order of
 /// the triple loop it replaces): `(padded position [ip, jp, kp], padded index)`. For the
 /// set-up, ghost, output and check loops; the step's row kernels (convection, diffusion,
-/// smoother) keep their own row loops.
+/// smoother) and its bulk face and cell loops (u*, projection, divergence, ν̃) keep their
+/// own row loops, which the compiler does more with (+2.5 % of the step's instructions
+/// through this iterator, docs/performance.md).
 #[derive(Clone, Debug)]
 pub struct Points {
     lo: [usize; 3],
