@@ -215,7 +215,143 @@ impl Grid {
     pub fn cell_range(&self, d: usize) -> std::ops::Range<usize> {
         PAD..PAD + self.n[d]
     }
+
+    /// The points of the padded box `lo..hi` (exclusive) in storage order, x fastest.
+    pub fn points(&self, lo: [usize; 3], hi: [usize; 3]) -> Points {
+        Points::new(lo, hi, self.stride)
+    }
+
+    /// The physical cells (padded position and index), x fastest.
+    pub fn cell_points(&self) -> Points {
+        self.points([PAD; 3], [0, 1, 2].map(|d| PAD + self.n[d]))
+    }
+
+    /// The physical cells of padded plane `kp` (none outside the physical planes).
+    pub fn cell_points_in_plane(&self, kp: usize) -> Points {
+        let hi = [PAD + self.n[0], PAD + self.n[1], PAD + self.n[2]];
+        self.plane_of(hi, kp)
+    }
+
+    /// The faces normal to `d` (padded position and index), x fastest: the cells' low faces
+    /// and the last one beyond the last cell along `d` (`face_end`).
+    pub fn face_points(&self, d: usize) -> Points {
+        self.points([PAD; 3], self.face_end(d))
+    }
+
+    /// The faces normal to `d` in padded plane `kp` (none outside the face planes).
+    pub fn face_points_in_plane(&self, d: usize, kp: usize) -> Points {
+        self.plane_of(self.face_end(d), kp)
+    }
+
+    /// Plane `kp` of the box `PAD..hi` (empty where `kp` is not one of its planes).
+    fn plane_of(&self, hi: [usize; 3], kp: usize) -> Points {
+        let k_end = if (PAD..hi[2]).contains(&kp) {
+            kp + 1
+        } else {
+            kp
+        };
+        self.points([PAD, PAD, kp], [hi[0], hi[1], k_end])
+    }
+
+    /// The first padded index of every grid line along `dir` (ghosts included): the index of
+    /// each point of the padded plane normal to `dir` through index 0 along `dir`.
+    pub fn line_starts(&self, dir: usize) -> impl Iterator<Item = usize> {
+        let mut hi = self.dim;
+        hi[dir] = 1;
+        self.points([0; 3], hi).map(|(_, idx)| idx)
+    }
+
+    /// Padded position of padded index `idx` (the inverse of [`Grid::at`]).
+    pub fn position(&self, idx: usize) -> [usize; 3] {
+        [
+            idx % self.stride[1],
+            (idx % self.stride[2]) / self.stride[1],
+            idx / self.stride[2],
+        ]
+    }
 }
+
+/// The points of a padded box, k slowest and i fastest (the storage order, so that a loop
+/// over them reads and writes memory in sequence and a reduction over them keeps the order of
+/// the triple loop it replaces): `(padded position [ip, jp, kp], padded index)`. For the
+/// set-up, ghost, output and check loops; the step's row kernels (convection, diffusion,
+/// smoother) and its bulk face and cell loops (u*, projection, divergence, ν̃) keep their
+/// own row loops, which the compiler does more with (+2.5 % of the step's instructions
+/// through this iterator, docs/performance.md).
+#[derive(Clone, Debug)]
+pub struct Points {
+    lo: [usize; 3],
+    hi: [usize; 3],
+    at: [usize; 3],
+    stride: [usize; 3],
+}
+
+impl Points {
+    fn new(lo: [usize; 3], hi: [usize; 3], stride: [usize; 3]) -> Self {
+        let empty = (0..3).any(|d| lo[d] >= hi[d]);
+        // An empty box starts past its end.
+        let at = if empty { [lo[0], lo[1], hi[2]] } else { lo };
+        Self { lo, hi, at, stride }
+    }
+}
+
+impl Iterator for Points {
+    type Item = ([usize; 3], usize);
+
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        let p = self.at;
+        if p[2] >= self.hi[2] {
+            return None;
+        }
+        self.at[0] += 1;
+        if self.at[0] == self.hi[0] {
+            self.at[0] = self.lo[0];
+            self.at[1] += 1;
+            if self.at[1] == self.hi[1] {
+                self.at[1] = self.lo[1];
+                self.at[2] += 1;
+            }
+        }
+        Some((p, p[0] + self.stride[1] * p[1] + self.stride[2] * p[2]))
+    }
+
+    /// The triple loop itself (what `for_each`, `map(…).collect()`, `sum` and the like run):
+    /// no per-point carry test, so a loop written with `for_each` compiles as the hand
+    /// loop did (`next` above serves `for` loops, in the set-up and checks).
+    #[inline]
+    fn fold<B, F: FnMut(B, Self::Item) -> B>(self, init: B, mut f: F) -> B {
+        let mut acc = init;
+        let (lo, hi, s) = (self.lo, self.hi, self.stride);
+        // From the current position (a partly consumed iterator goes on where it stopped).
+        let [mut i0, mut j0, k0] = self.at;
+        for kp in k0..hi[2] {
+            for jp in j0..hi[1] {
+                let row = s[1] * jp + s[2] * kp;
+                for ip in i0..hi[0] {
+                    acc = f(acc, ([ip, jp, kp], row + ip));
+                }
+                i0 = lo[0];
+            }
+            j0 = lo[1];
+        }
+        acc
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let n = if self.at[2] >= self.hi[2] {
+            0
+        } else {
+            let w = [0, 1].map(|d| self.hi[d] - self.lo[d]);
+            let whole_planes = self.hi[2] - self.at[2] - 1;
+            let rows_left = self.hi[1] - self.at[1] - 1;
+            whole_planes * w[0] * w[1] + rows_left * w[0] + (self.hi[0] - self.at[0])
+        };
+        (n, Some(n))
+    }
+}
+
+impl ExactSizeIterator for Points {}
 
 #[cfg(test)]
 mod tests {
@@ -244,6 +380,57 @@ mod tests {
         assert!((w[mid] - 0.1).abs() < 1e-12);
         assert!((w[mid + 6] / w[mid + 5] - 1.1).abs() < 1e-12);
         assert_eq!(g.side[1][0], Side::Symmetry);
+    }
+
+    /// The point iterators visit what the triple loops they replace visit, in the same order.
+    #[test]
+    fn points_follow_the_triple_loop() {
+        let g = Grid::from_spec(&spec(), [0.0; 3]).unwrap();
+        for d in 0..3 {
+            let hi = g.face_end(d);
+            let mut want = Vec::new();
+            for kp in PAD..hi[2] {
+                for jp in PAD..hi[1] {
+                    for ip in PAD..hi[0] {
+                        want.push(([ip, jp, kp], g.at(ip, jp, kp)));
+                    }
+                }
+            }
+            assert_eq!(g.face_points(d).collect::<Vec<_>>(), want);
+            assert_eq!(g.face_points(d).len(), want.len());
+            // `fold` (internal iteration) = `next`, also from a partly consumed iterator.
+            let mut by_next = Vec::new();
+            for x in g.face_points(d) {
+                by_next.push(x);
+            }
+            assert_eq!(by_next, want);
+            for skip in [1, g.n[0] + 3, want.len() / 2, want.len() - 1] {
+                let mut it = g.face_points(d);
+                for _ in 0..skip {
+                    it.next();
+                }
+                assert_eq!(it.len(), want.len() - skip);
+                let mut rest = Vec::new();
+                it.for_each(|x| rest.push(x));
+                assert_eq!(rest, want[skip..]);
+            }
+            let by_plane: Vec<_> = (0..g.dim[2])
+                .flat_map(|kp| g.face_points_in_plane(d, kp))
+                .collect();
+            assert_eq!(by_plane, want);
+            for (p, idx) in &want {
+                assert_eq!(g.position(*idx), *p);
+            }
+            let starts: Vec<usize> = g.line_starts(d).collect();
+            assert_eq!(starts.len(), g.len / g.dim[d]);
+            assert!(starts.iter().all(|&s| g.position(s)[d] == 0));
+        }
+        let cells: Vec<_> = (0..g.dim[2])
+            .flat_map(|kp| g.cell_points_in_plane(kp))
+            .collect();
+        assert_eq!(cells.len(), g.cells());
+        assert_eq!(g.cell_points().collect::<Vec<_>>(), cells);
+        assert_eq!(g.points([3, 1, 1], [3, 4, 4]).count(), 0);
     }
 
     #[test]

@@ -75,7 +75,8 @@ pub struct Column {
     pub unit_load: [f64; 6],
 }
 
-/// The wall columns of one flow and their state.
+/// The wall columns of one flow: their set-up, built once from the mask (the profiles they
+/// carry are the flow's state, [`Profiles`]).
 #[derive(Clone, Debug)]
 pub struct WallModel {
     pub columns: Vec<Column>,
@@ -83,15 +84,19 @@ pub struct WallModel {
     nu: f64,
     /// Node positions as fractions of the height (0 at the wall, 1 at the matching height).
     eta: [f64; NODES],
-    /// Deficit profiles v = U_e − u_rel at t^n and t^{n−1}, `NODES` per column [m/s].
-    pub v: Vec<f64>,
-    pub v_prev: Vec<f64>,
     /// Per column, the columns of the other two components (in the order c + 1, c + 2) at the
     /// four faces around its face centre, `NONE` where that face has no column: where the
     /// rest of the wall stress vector is read for the eddy viscosity's u_τ.
     partners: Vec<[[u32; 4]; 2]>,
-    /// Work space of `advance`: every column's τ_w/ρ at t^n (built from the state).
-    tau_work: Vec<f64>,
+}
+
+/// The columns' state: deficit profiles v = U_e − u_rel at t^n and t^{n−1}, `NODES` per
+/// column in column order [m/s]. Part of the flow's checkpointed state (both levels: the
+/// BDF2 step reads t^{n−1}).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Profiles {
+    pub v: Vec<f64>,
+    pub v_prev: Vec<f64>,
 }
 
 /// No partner column at that face.
@@ -149,28 +154,34 @@ impl WallModel {
                 columns.push(col);
             }
         }
-        let n = columns.len() * NODES;
         let partners = partner_columns(&columns, stride);
         Self {
-            tau_work: vec![0.0; columns.len()],
             partners,
             columns,
             layer,
             nu,
             eta: stretched_nodes(),
+        }
+    }
+
+    /// The profiles at rest (zero deficit), sized for these columns: the initial state.
+    pub fn initial_profiles(&self) -> Profiles {
+        let n = self.columns.len() * NODES;
+        Profiles {
             v: vec![0.0; n],
             v_prev: vec![0.0; n],
         }
     }
 
-    /// u_τ of column c from the stresses `tau` of all columns: |τ_w/ρ|^{1/2} with the column's
-    /// own component and, for each other component, the mean over its partner columns.
-    fn friction_velocity(&self, c: usize, tau: &[f64]) -> f64 {
-        let mut t2 = tau[c] * tau[c];
+    /// u_τ of column c from the profiles `v` (t^n): |τ_w/ρ|^{1/2} with the column's own
+    /// component and, for each other component, the mean over its partner columns.
+    fn friction_velocity(&self, c: usize, v: &[f64]) -> f64 {
+        let own = self.stress_of(c, v);
+        let mut t2 = own * own;
         for group in &self.partners[c] {
             let (mut sum, mut count) = (0.0, 0usize);
             for &p in group.iter().filter(|&&p| p != NONE) {
-                sum += tau[p as usize];
+                sum += self.stress_of(p as usize, v);
                 count += 1;
             }
             if count > 0 {
@@ -182,8 +193,8 @@ impl WallModel {
     }
 
     /// τ_w/ρ of column c at t^n [m²/s²] (along the column's component, on the body).
-    pub fn stress(&self, c: usize) -> f64 {
-        self.stress_of(c, &self.v)
+    pub fn stress(&self, profiles: &Profiles, c: usize) -> f64 {
+        self.stress_of(c, &profiles.v)
     }
 
     fn stress_of(&self, c: usize, v: &[f64]) -> f64 {
@@ -197,6 +208,7 @@ impl WallModel {
     /// the same terms), times ρ (no symmetry factor).
     pub fn add_source(
         &self,
+        profiles: &Profiles,
         rhs: &mut [Vec<f64>; 3],
         rho: f64,
         c_new: f64,
@@ -204,10 +216,10 @@ impl WallModel {
     ) -> [f64; 6] {
         let mut load = [0.0; 6];
         for (c, col) in self.columns.iter().enumerate() {
-            let tau = self.stress_of(c, &self.v);
+            let tau = self.stress_of(c, &profiles.v);
             rhs[col.comp][col.padded] -= col.area_over_volume * tau;
             let tau_old = if c_old != 0.0 {
-                self.stress_of(c, &self.v_prev)
+                self.stress_of(c, &profiles.v_prev)
             } else {
                 0.0
             };
@@ -222,23 +234,22 @@ impl WallModel {
     /// Advance every column to t^{n+1} with the wall value U_e = u^{n+1}_f − w_f(V^{n+1}).
     /// `dt_prev`: the previous step (None: first step, backward Euler).
     pub fn advance(
-        &mut self,
+        &self,
+        profiles: &mut Profiles,
         u: &[Vec<f64>; 3],
         v_body: &[f64; 6],
         pivot: [f64; 3],
         dt: f64,
         dt_prev: Option<f64>,
     ) {
-        // Every column's stress at t^n first: the partners' must not be the new ones.
-        let mut tau = std::mem::take(&mut self.tau_work);
-        for (c, t) in tau.iter_mut().enumerate() {
-            *t = self.stress_of(c, &self.v);
-        }
+        // The new profiles go into the t^{n−1} slots (each is read only by its own column's
+        // step, before it is overwritten), so that `profiles.v` stays at t^n for the whole
+        // pass: the partners' stresses in u_τ must not be the new ones. Then the two swap.
         for c in 0..self.columns.len() {
             let col = &self.columns[c];
             let u_e = u[col.comp][col.padded] - rigid_velocity(v_body, col.x_face, pivot, col.comp);
             let u_tau = match self.layer {
-                WallLayer::MixingLength => self.friction_velocity(c, &tau),
+                WallLayer::MixingLength => self.friction_velocity(c, &profiles.v),
                 WallLayer::Laminar => 0.0,
             };
             let h = col.height;
@@ -246,8 +257,8 @@ impl WallModel {
             let range = c * NODES..(c + 1) * NODES;
             let new = step_column(
                 &y,
-                &self.v[range.clone()],
-                &self.v_prev[range.clone()],
+                &profiles.v[range.clone()],
+                &profiles.v_prev[range.clone()],
                 u_e,
                 self.nu,
                 self.layer,
@@ -255,10 +266,9 @@ impl WallModel {
                 dt,
                 dt_prev,
             );
-            self.v_prev[range.clone()].copy_from_slice(&self.v[range.clone()]);
-            self.v[range].copy_from_slice(&new);
+            profiles.v_prev[range].copy_from_slice(&new);
         }
-        self.tau_work = tau;
+        std::mem::swap(&mut profiles.v, &mut profiles.v_prev);
     }
 }
 
