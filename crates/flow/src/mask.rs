@@ -26,6 +26,30 @@ pub trait Geometry: Sync {
     fn face_fraction(&self, centre: [f64; 3], axis: usize, size: [f64; 2]) -> (f64, [f64; 3]);
     /// Fluid volume fraction of the axis-aligned cell (centre, side lengths).
     fn cell_fraction(&self, centre: [f64; 3], size: [f64; 3]) -> f64;
+    /// A cheap bound b on [`Geometry::distance`], 1-Lipschitz, with `distance(x) ≥ b(x)`
+    /// wherever b(x) > 0 (a value ≤ 0 says nothing). The mask skips `distance` for the faces
+    /// and cells that the bound alone puts far in the fluid, where the distance's value is
+    /// never read (`Mask::new`), so an honest bound changes no bit of the mask; −∞ (the
+    /// default) evaluates everything.
+    fn distance_lower_bound(&self, _x: [f64; 3]) -> f64 {
+        f64::NEG_INFINITY
+    }
+}
+
+/// A case file's body as the mask sees it (the distance bound: [`Shape::distance_lower_bound`]).
+impl Geometry for crate::Shape {
+    fn distance(&self, x: [f64; 3]) -> f64 {
+        crate::Shape::distance(self, x)
+    }
+    fn face_fraction(&self, centre: [f64; 3], axis: usize, size: [f64; 2]) -> (f64, [f64; 3]) {
+        crate::body::face_fluid_fraction(self, centre, axis, size)
+    }
+    fn cell_fraction(&self, centre: [f64; 3], size: [f64; 3]) -> f64 {
+        crate::body::cell_fluid_fraction(self, centre, size)
+    }
+    fn distance_lower_bound(&self, x: [f64; 3]) -> f64 {
+        crate::Shape::distance_lower_bound(self, x)
+    }
 }
 
 /// No body at all (periodic-like verification boxes).
@@ -85,6 +109,29 @@ pub struct WallLink {
     /// |n · e_dir| estimated from the signed distances at the link's ends, (φ_f − φ_nb)/dist
     /// in [0, 1]: the wall area the link stands for is `area · normal_cos` (wall model).
     pub normal_cos: f64,
+}
+
+/// Wall-clock seconds of the phases of [`Mask::new_timed`], in order.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MaskTimings {
+    /// Signed distances and wet fractions of every face.
+    pub faces: f64,
+    /// Fluid volume fractions of the cells near the surface and the wholly solid cells
+    /// (their faces dried).
+    pub cells: f64,
+    /// Dual volumes 1/δ_f (half-cell fractions next to cut faces).
+    pub dual_volumes: f64,
+    /// Body-flux vectors of the cut cells.
+    pub body_cells: f64,
+    /// Wall links (and the free-slip wall crossings).
+    pub links: f64,
+}
+
+impl MaskTimings {
+    /// Sum of the phases [s].
+    pub fn total(&self) -> f64 {
+        self.faces + self.cells + self.dual_volumes + self.body_cells + self.links
+    }
 }
 
 /// The body's imprint on the grid.
@@ -164,6 +211,23 @@ impl Mask {
         pivot: [f64; 3],
         no_slip: bool,
     ) -> Result<Self, FieldError> {
+        Self::new_timed(grid, body, pivot, no_slip).map(|(m, _)| m)
+    }
+
+    /// [`Mask::new`] with the wall-clock time of each phase (set-up profiling).
+    pub fn new_timed(
+        grid: &Grid,
+        body: &dyn Geometry,
+        pivot: [f64; 3],
+        no_slip: bool,
+    ) -> Result<(Self, MaskTimings), FieldError> {
+        let mut timings = MaskTimings::default();
+        let mut clock = std::time::Instant::now();
+        let mut lap = |slot: &mut f64| {
+            let now = std::time::Instant::now();
+            *slot = (now - clock).as_secs_f64();
+            clock = now;
+        };
         check_size(grid)?;
         let mut beta: [Vec<f64>; 3] = [
             filled(grid.len, 1.0)?,
@@ -174,6 +238,19 @@ impl Mask {
         let mut rigid: [Vec<RigidFace>; 3] = Default::default();
         let mut phi: [Vec<f64>; 3] = Default::default();
         let n = grid.n;
+        // Largest cell width within two cells of each index, per axis: around a face at p,
+        // `reach` bounds its half-diagonal, the length of each of its links and the distance
+        // from a neighbour face to the centres of that face's cells.
+        let reach: [Vec<f64>; 3] = std::array::from_fn(|e| {
+            let w = &grid.width[e];
+            (0..w.len())
+                .map(|i| {
+                    w[i.saturating_sub(2)..(i + 3).min(w.len())]
+                        .iter()
+                        .fold(0.0, |m: f64, x| m.max(*x))
+                })
+                .collect()
+        });
         for d in 0..3 {
             centroid[d] = filled(grid.len, [0.0; 3])?;
             phi[d] = filled(grid.len, f64::INFINITY)?;
@@ -188,6 +265,16 @@ impl Mask {
                         let p = [ip, jp, kp];
                         let idx = grid.at(ip, jp, kp);
                         let x = face_centre(grid, d, p);
+                        // Far in the fluid by the bound (1-Lipschitz): the face is wet
+                        // (distance > 3s > its half-diagonal), so are its link neighbours
+                        // (> 2s) and the cells next to them (centres > 1.5s): no cell here is
+                        // solid, no face is rigid or dry, no link starts or ends here, and φ
+                        // (+∞ stored instead of the distance) is never read.
+                        let s = reach[0][ip].max(reach[1][jp]).max(reach[2][kp]);
+                        if body.distance_lower_bound(x) > 3.0 * s {
+                            out.push((idx, 1.0, x, f64::INFINITY, x));
+                            continue;
+                        }
                         let (lo, hi_axis) = (a.min(b), a.max(b));
                         let size = [grid.width[lo][p[lo]], grid.width[hi_axis][p[hi_axis]]];
                         let dist = body.distance(x);
@@ -216,10 +303,13 @@ impl Mask {
                 }
             }
         }
-        // A face that borders a wholly solid cell carries no flux, whatever its own fraction:
-        // this settles faces lying exactly in a plane of the surface (a cube's faces on grid
-        // planes), which the face fraction alone counts as wet.
-        let solid_cells = crate::par::map_planes(PAD..PAD + n[2], |kp| {
+        lap(&mut timings.faces);
+        // Fluid volume fractions of the cells near the surface, and the wholly solid cells: a
+        // face that borders a wholly solid cell carries no flux, whatever its own fraction.
+        // This settles faces lying exactly in a plane of the surface (a cube's faces on grid
+        // planes), which the face fraction alone counts as wet. One pass: the solid test
+        // needs the very fraction the volume fraction is.
+        let rows = crate::par::map_planes(PAD..PAD + n[2], |kp| {
             let mut out = Vec::new();
             for jp in PAD..PAD + n[1] {
                 for ip in PAD..PAD + n[0] {
@@ -227,22 +317,35 @@ impl Mask {
                     let size = [grid.width[0][ip], grid.width[1][jp], grid.width[2][kp]];
                     let half_diag =
                         0.5 * (size[0] * size[0] + size[1] * size[1] + size[2] * size[2]).sqrt();
-                    let dist = body.distance(x);
-                    // Centre within half a cell of the fluid: the cell holds fluid; deeper than
-                    // the half-diagonal: its faces are dry already.
-                    if dist > -0.5 * (1.0 - 1e-6) * size[0].min(size[1]).min(size[2])
-                        || dist < -half_diag * 1.01
-                    {
+                    // The bound puts the distance above the half-diagonal: wholly fluid.
+                    if body.distance_lower_bound(x) > 1.5 * half_diag {
                         continue;
                     }
-                    if body.cell_fraction(x, size) < 1e-9 {
-                        out.push(grid.at(ip, jp, kp));
+                    let dist = body.distance(x);
+                    if dist > half_diag * 1.01 {
+                        continue;
                     }
+                    let vf = if dist < -half_diag * 1.01 {
+                        0.0
+                    } else {
+                        body.cell_fraction(x, size)
+                    };
+                    // Centre within half a cell of the fluid: the cell holds fluid; deeper
+                    // than the half-diagonal: its faces are dry already.
+                    let solid = !(dist > -0.5 * (1.0 - 1e-6) * size[0].min(size[1]).min(size[2])
+                        || dist < -half_diag * 1.01)
+                        && vf < 1e-9;
+                    out.push((grid.at(ip, jp, kp), vf, solid));
                 }
             }
             out
         });
-        for c in solid_cells.into_iter().flatten() {
+        let mut volume_fraction = filled(grid.len, 1.0)?;
+        for &(c, vf, solid) in rows.iter().flatten() {
+            volume_fraction[c] = vf;
+            if !solid {
+                continue;
+            }
             for d in 0..3 {
                 for f in [c, c + grid.stride[d]] {
                     if beta[d][f] > 0.0 {
@@ -260,33 +363,7 @@ impl Mask {
                 }
             }
         }
-        // Fluid volume fractions of the cells near the surface.
-        let mut volume_fraction = filled(grid.len, 1.0)?;
-        let rows = crate::par::map_planes(PAD..PAD + n[2], |kp| {
-            let mut out = Vec::new();
-            for jp in PAD..PAD + n[1] {
-                for ip in PAD..PAD + n[0] {
-                    let x = [grid.centre[0][ip], grid.centre[1][jp], grid.centre[2][kp]];
-                    let size = [grid.width[0][ip], grid.width[1][jp], grid.width[2][kp]];
-                    let half_diag =
-                        0.5 * (size[0] * size[0] + size[1] * size[1] + size[2] * size[2]).sqrt();
-                    let dist = body.distance(x);
-                    if dist > half_diag * 1.01 {
-                        continue;
-                    }
-                    let vf = if dist < -half_diag * 1.01 {
-                        0.0
-                    } else {
-                        body.cell_fraction(x, size)
-                    };
-                    out.push((grid.at(ip, jp, kp), vf));
-                }
-            }
-            out
-        });
-        for (c, vf) in rows.into_iter().flatten() {
-            volume_fraction[c] = vf;
-        }
+        lap(&mut timings.cells);
         // Dual (momentum) volume of each face for the pressure gradient: every cell hands the
         // fluid in its half next to a d-face to that face (all its fluid if the opposite face
         // is dry), so the kinetic
@@ -370,6 +447,7 @@ impl Mask {
                 inv_dist[d][f] = inv;
             }
         }
+        lap(&mut timings.dual_volumes);
         // Body-flux vectors of the cut cells.
         let mut body_cells = Vec::new();
         let s = grid.stride;
@@ -411,6 +489,7 @@ impl Mask {
                 }
             }
         }
+        lap(&mut timings.body_cells);
         let wall_links = build_links(grid, &beta, &phi, no_slip);
         // The wall model counts the wall where φ changes sign along a grid line (the no-slip
         // rule): under free slip a line grazing the body may hold no dry face at all, and the
@@ -420,8 +499,9 @@ impl Mask {
         } else {
             build_links(grid, &beta, &phi, true)
         };
+        lap(&mut timings.links);
         let cut_cells = body_cells.len();
-        Ok(Self {
+        let mask = Self {
             beta,
             inv_dist,
             volume_fraction,
@@ -430,7 +510,8 @@ impl Mask {
             wall_links,
             wall_crossings,
             cut_cells,
-        })
+        };
+        Ok((mask, timings))
     }
 
     /// The links at which the wall crosses the grid lines (φ_f > 0 ≥ φ_nb or a dry
@@ -612,6 +693,151 @@ pub fn link_geometry(g: &Grid, d: usize, dir: usize, p: [usize; 3], sgn: isize) 
 mod tests {
     use super::*;
     use crate::grid::Side;
+    use crate::{GridSpec, Shape};
+
+    /// The mask's former path: every face and cell asks for its distance (no bound), every
+    /// octree point is evaluated where it is asked for (no memo).
+    struct Reference<'a>(&'a Shape);
+
+    impl Geometry for Reference<'_> {
+        fn distance(&self, x: [f64; 3]) -> f64 {
+            self.0.distance(x)
+        }
+        fn face_fraction(&self, c: [f64; 3], axis: usize, size: [f64; 2]) -> (f64, [f64; 3]) {
+            crate::body::face_fluid_fraction(self.0, c, axis, size)
+        }
+        fn cell_fraction(&self, centre: [f64; 3], size: [f64; 3]) -> f64 {
+            crate::body::cell_fluid_fraction_unmemoised(self.0, centre, size)
+        }
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    fn link_bits(links: &[WallLink]) -> Vec<Vec<u64>> {
+        links
+            .iter()
+            .map(|l| {
+                let mut v = vec![
+                    l.comp as u64,
+                    l.padded as u64,
+                    l.offset as u64,
+                    l.dir as u64,
+                ];
+                for x in [l.dist, l.theta, l.area_over_volume, l.area]
+                    .into_iter()
+                    .chain(l.x_wall)
+                    .chain(l.x_face)
+                    .chain([l.wall_distance, l.normal_cos])
+                {
+                    v.push(x.to_bits());
+                }
+                v
+            })
+            .collect()
+    }
+
+    /// Every field of two masks, bit for bit.
+    fn assert_same_bits(a: &Mask, b: &Mask, what: &str) {
+        for d in 0..3 {
+            assert_eq!(bits(&a.beta[d]), bits(&b.beta[d]), "{what}: beta[{d}]");
+            assert_eq!(
+                bits(&a.inv_dist[d]),
+                bits(&b.inv_dist[d]),
+                "{what}: 1/δ[{d}]"
+            );
+            let rigid = |m: &Mask| {
+                m.rigid[d]
+                    .iter()
+                    .map(|r| (r.padded, r.x.map(f64::to_bits)))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(rigid(a), rigid(b), "{what}: rigid[{d}]");
+        }
+        assert_eq!(
+            bits(&a.volume_fraction),
+            bits(&b.volume_fraction),
+            "{what}: volume fractions"
+        );
+        let cells = |m: &Mask| {
+            m.body_cells
+                .iter()
+                .map(|c| (c.padded, c.cell, c.g.map(f64::to_bits)))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(cells(a), cells(b), "{what}: body cells");
+        assert_eq!(
+            link_bits(&a.wall_links),
+            link_bits(&b.wall_links),
+            "{what}: links"
+        );
+        assert_eq!(
+            link_bits(&a.wall_crossings),
+            link_bits(&b.wall_crossings),
+            "{what}: crossings"
+        );
+        assert_eq!(a.cut_cells, b.cut_cells, "{what}: cut cells");
+    }
+
+    #[test]
+    fn far_field_bound_and_distance_memo_change_no_bit_of_the_mask() {
+        // Every kind of shape the case files ship (a mesh from a tessellated body: same code
+        // path as an STL), both wall conditions, on coarse whole-domain grids with stretched
+        // far fields (the bound's reach covers uneven widths). Equality is exact: the bound
+        // only skips distances that are never read, the memo returns the value it stored.
+        let mut placed = Shape::Placed(crate::body::Placement::new(
+            Shape::Ellipsoid {
+                semi_axes: [0.3, 0.2, 0.1],
+            },
+            1.0,
+            [20.0, 30.0, 40.0],
+            [0.01, 0.0, 0.0],
+        ));
+        placed.prepare(std::path::Path::new(".")).unwrap();
+        let ball = Shape::Ellipsoid {
+            semi_axes: [0.2, 0.1, 0.1],
+        };
+        let mesh = crate::body::tessellate::tessellate(&ball, 0.04);
+        let mesh = Shape::Mesh(crate::body::MeshBody::from_mesh(mesh, "ball.stl").unwrap());
+        let bodies = [
+            Shape::Sphere { radius: 0.31 },
+            Shape::Ellipsoid {
+                semi_axes: [0.665, 0.0955, 0.0955],
+            },
+            Shape::Translated {
+                offset: [0.013, 0.004, -0.002],
+                shape: Box::new(Shape::Cuboid {
+                    size: [0.1, 0.08, 0.06],
+                }),
+            },
+            Shape::Suboff(Default::default()),
+            Shape::remus100(true),
+            placed,
+            mesh,
+        ];
+        for body in &bodies {
+            let (lo, hi) = body.bounding_box();
+            let length = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+            let h = length / 10.0;
+            let pivot = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+            let spec = GridSpec {
+                h,
+                uniform_half_size: [0, 1, 2].map(|k| 0.5 * (hi[k] - lo[k]) + 2.0 * h),
+                far_field: 1.2 * length,
+                stretch: 1.1,
+                symmetry: [false; 3],
+            };
+            let grid = Grid::from_spec(&spec, pivot).unwrap();
+            for no_slip in [false, true] {
+                let fast = Mask::new(&grid, body, pivot, no_slip).unwrap();
+                let reference = Mask::new(&grid, &Reference(body), pivot, no_slip).unwrap();
+                assert!(fast.cut_cells > 0);
+                let what = format!("{body:?}, no_slip {no_slip}");
+                assert_same_bits(&fast, &reference, &what[..what.len().min(60)]);
+            }
+        }
+    }
 
     #[test]
     fn a_grid_too_large_to_hold_is_refused_not_a_panic() {

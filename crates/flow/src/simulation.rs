@@ -92,12 +92,7 @@ impl Simulation {
                 .into());
             }
         }
-        let mask = Mask::new(
-            &grid,
-            &ShapeGeometry(&cfg.body),
-            cfg.pivot,
-            cfg.wall == Wall::NoSlip,
-        )?;
+        let mask = Mask::new(&grid, &cfg.body, cfg.pivot, cfg.wall == Wall::NoSlip)?;
         if matches!(cfg.wall, Wall::Model(_)) && cfg.fluid.nu <= 0.0 {
             return Err(FieldError::new(
                 "wall",

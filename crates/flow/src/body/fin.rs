@@ -88,6 +88,14 @@ impl FinPlanform {
         1.0 / (1.0 + lean * lean).sqrt()
     }
 
+    /// [`Shape::distance_lower_bound`](super::Shape::distance_lower_bound): the distance is
+    /// the lean factor times the distance to the prism of the point's own station (section ×
+    /// span), and that prism lies in the bounding box (chord within the box's chord range,
+    /// NACA half-thickness ≤ 0.501·t·c < the box's 0.6·t·c_max).
+    pub(crate) fn distance_lower_bound(&self, p: [f64; 3]) -> f64 {
+        super::shape::box_distance(self.bounding_box(), p) * self.lean_factor()
+    }
+
     /// Signed distance [m]. Sign exact (inside ⇔ inner < s < tip, 0 < chordwise < c(s),
     /// |t| < y_t). Magnitude: distance to the section at the point's own station, combined
     /// with the span limits as for an extrusion, times cos(max edge lean) so that it is a

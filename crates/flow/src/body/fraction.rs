@@ -126,12 +126,124 @@ impl FaceLattice<'_> {
 /// Fraction of the axis-aligned box cell (centre, full side lengths `size`) lying in fluid.
 /// Accurate to ~1e-4 of the cell volume.
 pub fn cell_fluid_fraction(shape: &Shape, centre: [f64; 3], size: [f64; 3]) -> f64 {
-    let sdf = |r: [f64; 3]| shape.distance([centre[0] + r[0], centre[1] + r[1], centre[2] + r[2]]);
+    let at = |r: [f64; 3]| [centre[0] + r[0], centre[1] + r[1], centre[2] + r[2]];
     let tol_e = CELL_TOL_FACTOR * FRACTION_TOL * size[0].min(size[1]).min(size[2]);
     let mut acc = [0.0; 4];
     let half = [0.5 * size[0], 0.5 * size[1], 0.5 * size[2]];
-    cell_node(&sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+    // The octree asks for most points several times (a node's corners are its parent's
+    // corners, centre, edge and face midpoints, shared with its siblings): each distinct
+    // point is evaluated once (`SdfMemo`), which changes no bit of the result.
+    if cheap_distance(shape) {
+        let mut sdf = |r: [f64; 3]| shape.distance(at(r));
+        cell_node(&mut sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+        return (acc[0] / (size[0] * size[1] * size[2])).clamp(0.0, 1.0);
+    }
+    SDF_MEMO.with(|memo| match memo.try_borrow_mut() {
+        Ok(mut memo) => {
+            memo.begin();
+            let mut sdf = |r: [f64; 3]| {
+                let x = at(r);
+                memo.get(x, |x| shape.distance(x))
+            };
+            cell_node(&mut sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+        }
+        // Only a distance that itself asked for a cell fraction could get here.
+        Err(_) => {
+            let mut sdf = |r: [f64; 3]| shape.distance(at(r));
+            cell_node(&mut sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+        }
+    });
     (acc[0] / (size[0] * size[1] * size[2])).clamp(0.0, 1.0)
+}
+
+/// Whether the distance costs less than a memo look-up (a few ns: a norm or a box
+/// distance), so that [`cell_fluid_fraction`] evaluates it every time it is asked for.
+fn cheap_distance(shape: &Shape) -> bool {
+    match shape {
+        Shape::Sphere { .. } | Shape::Cuboid { .. } => true,
+        Shape::Translated { shape, .. } => cheap_distance(shape),
+        Shape::Placed(p) => cheap_distance(&p.shape),
+        _ => false,
+    }
+}
+
+/// The plain octree of [`cell_fluid_fraction`], every point evaluated where it is asked for:
+/// the reference the memoised one is checked against (bit for bit).
+#[cfg(test)]
+pub(crate) fn cell_fluid_fraction_unmemoised(
+    shape: &Shape,
+    centre: [f64; 3],
+    size: [f64; 3],
+) -> f64 {
+    let mut sdf =
+        |r: [f64; 3]| shape.distance([centre[0] + r[0], centre[1] + r[1], centre[2] + r[2]]);
+    let tol_e = CELL_TOL_FACTOR * FRACTION_TOL * size[0].min(size[1]).min(size[2]);
+    let mut acc = [0.0; 4];
+    let half = [0.5 * size[0], 0.5 * size[1], 0.5 * size[2]];
+    cell_node(&mut sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+    (acc[0] / (size[0] * size[1] * size[2])).clamp(0.0, 1.0)
+}
+
+/// Slots of the distance memo (a power of two): a cut cell's octree asks for a few hundred
+/// distinct points, up to 33³ at full depth everywhere (then the later points go unstored).
+const MEMO_SLOTS: usize = 1 << 12;
+/// Linear-probing length before a point is evaluated without being stored.
+const MEMO_PROBES: usize = 8;
+
+/// Signed distances of one octree, keyed by the exact bits of the point passed to
+/// `Shape::distance`: a hit returns the very value that call returned, so the fraction is
+/// the same bits as without the memo, whatever the hit rate (a point reached by two
+/// roundings that differ in the last bit is simply evaluated twice). One per thread, reused
+/// from call to call (no allocation per cell); a generation stamp empties it in O(1).
+struct SdfMemo {
+    keys: Vec<[u64; 3]>,
+    values: Vec<f64>,
+    stamps: Vec<u32>,
+    generation: u32,
+}
+
+impl SdfMemo {
+    fn new() -> Self {
+        Self {
+            keys: vec![[0; 3]; MEMO_SLOTS],
+            values: vec![0.0; MEMO_SLOTS],
+            stamps: vec![0; MEMO_SLOTS],
+            generation: 0,
+        }
+    }
+
+    /// Forget every stored point.
+    fn begin(&mut self) {
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamps.fill(0);
+            self.generation = 1;
+        }
+    }
+
+    fn get(&mut self, x: [f64; 3], eval: impl FnOnce([f64; 3]) -> f64) -> f64 {
+        let key = x.map(f64::to_bits);
+        let mixed = key[0] ^ key[1].rotate_left(21) ^ key[2].rotate_left(42);
+        let mut slot = (mixed.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40) as usize % MEMO_SLOTS;
+        for _ in 0..MEMO_PROBES {
+            if self.stamps[slot] != self.generation {
+                let v = eval(x);
+                self.stamps[slot] = self.generation;
+                self.keys[slot] = key;
+                self.values[slot] = v;
+                return v;
+            }
+            if self.keys[slot] == key {
+                return self.values[slot];
+            }
+            slot = (slot + 1) % MEMO_SLOTS;
+        }
+        eval(x)
+    }
+}
+
+thread_local! {
+    static SDF_MEMO: std::cell::RefCell<SdfMemo> = std::cell::RefCell::new(SdfMemo::new());
 }
 
 /// Solid volume and centroid of `shape` by the cell octree over its (cubified) bounding box,
@@ -221,9 +333,9 @@ fn solid_octree(
         0.5 * (hi[1] - lo[1]),
         0.5 * (hi[2] - lo[2]),
     ];
-    let rel = |r: [f64; 3]| sdf([c[0] + r[0], c[1] + r[1], c[2] + r[2]]);
+    let mut rel = |r: [f64; 3]| sdf([c[0] + r[0], c[1] + r[1], c[2] + r[2]]);
     let mut acc = [0.0; 4];
-    cell_node(&rel, [0.0; 3], half, 0, max_depth, tol_e, &mut acc);
+    cell_node(&mut rel, [0.0; 3], half, 0, max_depth, tol_e, &mut acc);
     let v_box = 8.0 * half[0] * half[1] * half[2];
     let v_solid = v_box - acc[0];
     if v_solid <= 0.0 {
@@ -339,7 +451,7 @@ fn clip_rect(h: [f64; 2], d0: f64, gu: f64, gv: f64) -> (f64, f64, f64) {
 }
 
 fn cell_node(
-    sdf: &impl Fn([f64; 3]) -> f64,
+    sdf: &mut impl FnMut([f64; 3]) -> f64,
     c: [f64; 3],
     h: [f64; 3],
     depth: u32,
@@ -461,6 +573,33 @@ fn box_halfspace(h: [f64; 3], d0: f64, g: [f64; 3]) -> (f64, [f64; 3]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn memoised_cell_fractions_are_the_plain_octree_bit_for_bit() {
+        // Cells cut by the surfaces whose distances are memoised (ellipsoid: Newton; REMUS:
+        // Myring root finding and fins), at sizes and offsets whose relative corner
+        // coordinates round differently: the memo may miss a shared point, never change it.
+        for shape in [
+            Shape::Ellipsoid {
+                semi_axes: [0.665, 0.0955, 0.0955],
+            },
+            Shape::remus100(true),
+        ] {
+            let mut cut = 0;
+            for k in 0..400 {
+                let t = k as f64 / 400.0;
+                let a = 23.0 * t;
+                let r = 0.09 + 0.02 * (7.0 * a).sin();
+                let c = [-0.65 + 1.3 * t, r * a.cos(), r * a.sin()];
+                let size = [0.0137 + 0.01 * t, 0.0129, 0.0211 - 0.008 * t];
+                let f = cell_fluid_fraction(&shape, c, size);
+                let g = cell_fluid_fraction_unmemoised(&shape, c, size);
+                assert_eq!(f.to_bits(), g.to_bits(), "cell at {c:?}: {f} vs {g}");
+                cut += usize::from(f > 0.0 && f < 1.0);
+            }
+            assert!(cut > 50, "only {cut} cut cells tested");
+        }
+    }
 
     #[test]
     fn box_halfspace_axis_aligned_planes_are_exact() {

@@ -610,6 +610,16 @@ impl LoadedMesh {
         }
     }
 
+    /// [`Shape::distance_lower_bound`](super::Shape::distance_lower_bound): the nearest
+    /// shell box. A shell's distance is exactly its box distance beyond the exact range and
+    /// the distance to one of its triangles (which lie in the box) within it.
+    pub fn distance_lower_bound(&self, x: [f64; 3]) -> f64 {
+        self.shells
+            .iter()
+            .map(|s| s.box_distance(x))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Signed distance [m], negative inside: the minimum over the shells (exact outside the
     /// body, exact inside a single shell, a lower bound of |d| inside overlaps).
     pub fn distance(&self, x: [f64; 3]) -> f64 {

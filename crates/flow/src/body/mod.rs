@@ -24,6 +24,8 @@ pub mod surface;
 pub mod tessellate;
 
 pub use fin::FinPlanform;
+#[cfg(test)]
+pub(crate) use fraction::cell_fluid_fraction_unmemoised;
 pub use fraction::{cell_fluid_fraction, face_fluid_fraction, integrate_solid, FRACTION_TOL};
 pub use mesh::{LengthUnit, MeshBody, MeshError, TriMesh};
 pub use myring::MyringHull;

@@ -165,6 +165,16 @@ impl Placement {
         }
     }
 
+    /// [`Shape::distance_lower_bound`] of the inner shape at the very point (same arithmetic)
+    /// at which [`Placement::distance`] asks for its distance, times the scale.
+    pub(crate) fn distance_lower_bound(&self, x: [f64; 3]) -> f64 {
+        let Some(f) = &self.frame else {
+            return f64::NEG_INFINITY;
+        };
+        let y = [0, 1, 2].map(|d| (x[d] - f.shift[d]) / self.scale);
+        self.scale * self.shape.distance_lower_bound(mat_t_vec(&f.r, y))
+    }
+
     /// Signed distance in the body frame (INFINITY while unresolved: `validate` refuses that).
     pub(crate) fn distance(&self, x: [f64; 3]) -> f64 {
         let Some(f) = &self.frame else {

@@ -88,6 +88,38 @@ impl Shape {
         }
     }
 
+    /// A cheap bound b on [`Shape::distance`] for the mask's far field: where b > 0,
+    /// `distance(x) ≥ b` (a value ≤ 0 says nothing). The distance to the bounding box for the
+    /// shapes whose distance is exact or converged to a point on the surface (sphere, cuboid,
+    /// ellipsoid, Myring, SUBOFF: every candidate distance is to a point of the body, which
+    /// lies in the box), scaled by the lean factor for a fin (its distance is the prism
+    /// distance of its own station times that factor, and the prism lies in the box); the
+    /// smallest part's for a union (the union takes the minimum over a subset of its parts),
+    /// the shells' box distance for a mesh (beyond the exact range it returns exactly that),
+    /// the inner shape's at the same turned point for a placement. Unresolved meshes and
+    /// placements: −∞ (their distance is +∞ anyway).
+    pub fn distance_lower_bound(&self, x: [f64; 3]) -> f64 {
+        match self {
+            Shape::Sphere { .. }
+            | Shape::Cuboid { .. }
+            | Shape::Ellipsoid { .. }
+            | Shape::Myring(_)
+            | Shape::Suboff(_) => box_distance(self.bounding_box(), x),
+            Shape::Fin(fin) => fin.distance_lower_bound(x),
+            Shape::Union(parts) => parts
+                .iter()
+                .map(|p| p.distance_lower_bound(x))
+                .fold(f64::INFINITY, f64::min),
+            Shape::Translated { offset, shape } => {
+                shape.distance_lower_bound([x[0] - offset[0], x[1] - offset[1], x[2] - offset[2]])
+            }
+            Shape::Mesh(m) => m
+                .loaded()
+                .map_or(f64::NEG_INFINITY, |l| l.distance_lower_bound(x)),
+            Shape::Placed(p) => p.distance_lower_bound(x),
+        }
+    }
+
     /// Read the mesh files (relative paths from `base`, the case file's folder) and resolve
     /// the placements, innermost first. The error names the shape's field and the file.
     pub fn prepare(&mut self, base: &std::path::Path) -> Result<(), FieldError> {
@@ -287,7 +319,7 @@ impl Shape {
 }
 
 /// Distance from x to an axis-aligned box (0 inside it).
-fn box_distance((lo, hi): ([f64; 3], [f64; 3]), x: [f64; 3]) -> f64 {
+pub(crate) fn box_distance((lo, hi): ([f64; 3], [f64; 3]), x: [f64; 3]) -> f64 {
     let d = [0, 1, 2].map(|k| (lo[k] - x[k]).max(x[k] - hi[k]).max(0.0));
     norm(d)
 }
