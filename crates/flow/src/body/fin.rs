@@ -32,6 +32,37 @@ pub struct FinPlanform {
     pub thickness_ratio: f64,
     /// Orientation about body x [degrees].
     pub angle_deg: f64,
+    /// The axes, lean factor and bounding box, computed once: every distance query needs
+    /// them (a sine and cosine each time cost a REMUS mask a sixth of its time).
+    #[serde(skip)]
+    pub(crate) derived: DerivedCache,
+}
+
+/// What [`FinPlanform`] derives from its fields, with the bits of the fields it came from.
+#[derive(Clone, Copy, Debug)]
+struct Derived {
+    key: [u64; 9],
+    axes: ([f64; 2], [f64; 2]),
+    lean: f64,
+    bbox: ([f64; 3], [f64; 3]),
+}
+
+/// A once-filled [`Derived`]. It holds the very values the fields give (same arithmetic), so
+/// a fin equals, prints and serialises as its fields alone; a fin whose fields were changed
+/// after it was filled sees another key and computes afresh.
+#[derive(Clone, Default)]
+pub(crate) struct DerivedCache(std::sync::OnceLock<Derived>);
+
+impl PartialEq for DerivedCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for DerivedCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("DerivedCache")
+    }
 }
 
 /// NACA 4-digit half-thickness polynomial in u = √(x/c): y/(5 t c) as a function of u.
@@ -63,7 +94,40 @@ impl FinPlanform {
         let t = ((s - self.root_radius) / self.span).clamp(0.0, 1.0);
         self.root_chord + (self.tip_chord - self.root_chord) * t
     }
+    fn key(&self) -> [u64; 9] {
+        [
+            self.root_chord,
+            self.tip_chord,
+            self.span,
+            self.root_radius,
+            self.inner_radius,
+            self.x_post,
+            self.post_chord_fraction,
+            self.thickness_ratio,
+            self.angle_deg,
+        ]
+        .map(f64::to_bits)
+    }
+    fn derived(&self) -> Derived {
+        let key = self.key();
+        if let Some(d) = self.derived.0.get() {
+            if d.key == key {
+                return *d;
+            }
+        }
+        let d = Derived {
+            key,
+            axes: self.axes_uncached(),
+            lean: self.lean_factor_uncached(),
+            bbox: self.bounding_box_uncached(),
+        };
+        let _ = self.derived.0.set(d);
+        d
+    }
     fn axes(&self) -> ([f64; 2], [f64; 2]) {
+        self.derived().axes
+    }
+    fn axes_uncached(&self) -> ([f64; 2], [f64; 2]) {
         let (sin, cos) = self.angle_deg.to_radians().sin_cos();
         ([cos, sin], [-sin, cos])
     }
@@ -82,6 +146,9 @@ impl FinPlanform {
     /// Factor making the extruded-section distance a lower bound of the true distance: the
     /// leading/trailing edges lean by at most `lean` (dx/ds) over the tapered part.
     fn lean_factor(&self) -> f64 {
+        self.derived().lean
+    }
+    fn lean_factor_uncached(&self) -> f64 {
         let dc = (self.root_chord - self.tip_chord).abs() / self.span;
         let f = self.post_chord_fraction;
         let lean = dc * f.max(1.0 - f) + dc * 5.0 * self.thickness_ratio * 0.2;
@@ -185,7 +252,10 @@ impl FinPlanform {
 
     /// Axis-aligned bounding box (body frame).
     pub fn bounding_box(&self) -> ([f64; 3], [f64; 3]) {
-        let (es, et) = self.axes();
+        self.derived().bbox
+    }
+    fn bounding_box_uncached(&self) -> ([f64; 3], [f64; 3]) {
+        let (es, et) = self.axes_uncached();
         let c_max = self.root_chord.max(self.tip_chord);
         let half_t = 0.6 * self.thickness_ratio * c_max;
         let f = self.post_chord_fraction;

@@ -70,6 +70,7 @@ pub fn fin(angle_deg: f64) -> FinPlanform {
         post_chord_fraction: FIN_POST_CHORD_FRACTION,
         thickness_ratio: FIN_THICKNESS_RATIO,
         angle_deg,
+        derived: Default::default(),
     }
 }
 
