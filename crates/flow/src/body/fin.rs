@@ -108,11 +108,13 @@ impl FinPlanform {
         ]
         .map(f64::to_bits)
     }
-    fn derived(&self) -> Derived {
+    /// `f` of the derived values (from the cache when its key is the fields' bits).
+    fn with_derived<R>(&self, f: impl FnOnce(&Derived) -> R) -> R {
         let key = self.key();
         if let Some(d) = self.derived.0.get() {
-            if d.key == key {
-                return *d;
+            // Branch-free comparison (an array `==` calls memcmp: a fifth of a REMUS mask).
+            if d.key.iter().zip(&key).fold(0, |acc, (a, b)| acc | (a ^ b)) == 0 {
+                return f(d);
             }
         }
         let d = Derived {
@@ -122,10 +124,10 @@ impl FinPlanform {
             bbox: self.bounding_box_uncached(),
         };
         let _ = self.derived.0.set(d);
-        d
+        f(&d)
     }
     fn axes(&self) -> ([f64; 2], [f64; 2]) {
-        self.derived().axes
+        self.with_derived(|d| d.axes)
     }
     fn axes_uncached(&self) -> ([f64; 2], [f64; 2]) {
         let (sin, cos) = self.angle_deg.to_radians().sin_cos();
@@ -146,7 +148,7 @@ impl FinPlanform {
     /// Factor making the extruded-section distance a lower bound of the true distance: the
     /// leading/trailing edges lean by at most `lean` (dx/ds) over the tapered part.
     fn lean_factor(&self) -> f64 {
-        self.derived().lean
+        self.with_derived(|d| d.lean)
     }
     fn lean_factor_uncached(&self) -> f64 {
         let dc = (self.root_chord - self.tip_chord).abs() / self.span;
@@ -160,7 +162,7 @@ impl FinPlanform {
     /// span), and that prism lies in the bounding box (chord within the box's chord range,
     /// NACA half-thickness ≤ 0.501·t·c < the box's 0.6·t·c_max).
     pub(crate) fn distance_lower_bound(&self, p: [f64; 3]) -> f64 {
-        super::shape::box_distance(self.bounding_box(), p) * self.lean_factor()
+        self.with_derived(|d| super::shape::box_distance(d.bbox, p) * d.lean)
     }
 
     /// Signed distance [m]. Sign exact (inside ⇔ inner < s < tip, 0 < chordwise < c(s),
@@ -252,7 +254,7 @@ impl FinPlanform {
 
     /// Axis-aligned bounding box (body frame).
     pub fn bounding_box(&self) -> ([f64; 3], [f64; 3]) {
-        self.derived().bbox
+        self.with_derived(|d| d.bbox)
     }
     fn bounding_box_uncached(&self) -> ([f64; 3], [f64; 3]) {
         let (es, et) = self.axes_uncached();

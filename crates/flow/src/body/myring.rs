@@ -42,6 +42,42 @@ pub struct MyringHull {
     /// Distance of the body origin (CB) aft of the nose tip; default 0.611 m (Prestero).
     #[serde(default = "default_cb_aft_of_nose")]
     pub cb_aft_of_nose: f64,
+    /// The profile's numbers (lengths, tail coefficients, end radii, pieces), computed once:
+    /// every distance query needs them (a tangent each time: 7 % of a REMUS mask).
+    #[serde(skip)]
+    pub(crate) derived: ProfileCache,
+}
+
+/// The profile's numbers with the bits of the fields they came from.
+#[derive(Clone, Copy, Debug)]
+struct ProfileNumbers {
+    key: [u64; 9],
+    xn: f64,
+    lf: f64,
+    l: f64,
+    ca: f64,
+    cb: f64,
+    r0: f64,
+    rl: f64,
+    pieces: [Piece; 3],
+}
+
+/// A once-filled [`ProfileNumbers`]: the very values the fields give (same arithmetic), so a
+/// hull equals, prints and serialises as its fields alone; a hull whose fields were changed
+/// after it was filled sees another key and computes afresh.
+#[derive(Clone, Default)]
+pub(crate) struct ProfileCache(std::sync::OnceLock<ProfileNumbers>);
+
+impl PartialEq for ProfileCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for ProfileCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ProfileCache")
+    }
 }
 
 impl MyringHull {
@@ -83,7 +119,57 @@ impl MyringHull {
         self.radius_and_slope(self.length()).0
     }
 
+    fn key(&self) -> [u64; 9] {
+        [
+            self.a,
+            self.a_offset,
+            self.b,
+            self.c,
+            self.c_offset,
+            self.n,
+            self.theta,
+            self.d,
+            self.cb_aft_of_nose,
+        ]
+        .map(f64::to_bits)
+    }
+
     fn profile(&self) -> Profile<'_> {
+        let key = self.key();
+        let from = |q: &ProfileNumbers| Profile {
+            h: self,
+            xn: q.xn,
+            lf: q.lf,
+            l: q.l,
+            ca: q.ca,
+            cb: q.cb,
+            r0: q.r0,
+            rl: q.rl,
+            pieces: q.pieces,
+        };
+        if let Some(q) = self.derived.0.get() {
+            // Branch-free comparison (an array `==` calls memcmp).
+            if q.key.iter().zip(&key).fold(0, |acc, (a, b)| acc | (a ^ b)) == 0 {
+                return from(q);
+            }
+        }
+        let p = self.profile_uncached();
+        let q = ProfileNumbers {
+            key,
+            xn: p.xn,
+            lf: p.lf,
+            l: p.l,
+            ca: p.ca,
+            cb: p.cb,
+            r0: p.r0,
+            rl: p.rl,
+            pieces: p.pieces,
+        };
+        let _ = self.derived.0.set(q);
+        p
+    }
+
+    fn profile_uncached(&self) -> Profile<'_> {
         let (ca, cb) = self.tail_coefficients();
         let (xn, lf, l) = (self.nose_length(), self.forward_length(), self.length());
         let mut p = Profile {

@@ -32,6 +32,7 @@ pub fn hull() -> MyringHull {
         theta: 0.436,
         d: 0.191,
         cb_aft_of_nose: CB_AFT_OF_NOSE,
+        derived: Default::default(),
     }
 }
 
