@@ -257,9 +257,18 @@ impl Mask {
             let (a, b) = ((d + 1) % 3, (d + 2) % 3);
             let mut hi = [PAD + n[0], PAD + n[1], PAD + n[2]];
             hi[d] += 1;
+            // A wholly wet face's wet centroid is its centre: the faces the bound settles
+            // below are not returned by the plane loop at all (most of the grid).
+            for kp in PAD..hi[2] {
+                for jp in PAD..hi[1] {
+                    for ip in PAD..hi[0] {
+                        centroid[d][grid.at(ip, jp, kp)] = face_centre(grid, d, [ip, jp, kp]);
+                    }
+                }
+            }
             // Fractions in parallel over planes, scattered in plane order (deterministic).
             let rows = crate::par::map_planes(PAD..hi[2], |kp| {
-                let mut out = Vec::with_capacity((hi[0] - PAD) * (hi[1] - PAD));
+                let mut out = Vec::new();
                 for jp in PAD..hi[1] {
                     for ip in PAD..hi[0] {
                         let p = [ip, jp, kp];
@@ -269,10 +278,10 @@ impl Mask {
                         // (distance > 3s > its half-diagonal), so are its link neighbours
                         // (> 2s) and the cells next to them (centres > 1.5s): no cell here is
                         // solid, no face is rigid or dry, no link starts or ends here, and φ
-                        // (+∞ stored instead of the distance) is never read.
+                        // (left at +∞ instead of the distance) is never read. β = 1 and the
+                        // centroid are set already.
                         let s = reach[0][ip].max(reach[1][jp]).max(reach[2][kp]);
                         if body.distance_lower_bound(x) > 3.0 * s {
-                            out.push((idx, 1.0, x, f64::INFINITY, x));
                             continue;
                         }
                         let (lo, hi_axis) = (a.min(b), a.max(b));
@@ -382,8 +391,9 @@ impl Mask {
             hi[d] += 1;
             let beta = &beta;
             let volume_fraction = &volume_fraction;
-            let rows = crate::par::map_planes(PAD..hi[2], |kp| {
-                let mut out = Vec::with_capacity((hi[0] - PAD) * (hi[1] - PAD));
+            // Each plane writes its own slice (no per-face list to scatter).
+            let plane_len = grid.stride[2];
+            crate::par::for_planes(&mut inv_dist[d], plane_len, PAD..hi[2], |kp, plane| {
                 for jp in PAD..hi[1] {
                     for ip in PAD..hi[0] {
                         let p = [ip, jp, kp];
@@ -438,14 +448,10 @@ impl Mask {
                         // δ = W/(β A), kept within [¼, 4]·link so that slivers cannot make
                         // the operator stiff (any positive δ keeps the scheme consistent).
                         let delta = (w_over_a / b).clamp(0.25 * link, 4.0 * link);
-                        out.push((f, 1.0 / delta));
+                        plane[f - kp * plane_len] = 1.0 / delta;
                     }
                 }
-                out
             });
-            for (f, inv) in rows.into_iter().flatten() {
-                inv_dist[d][f] = inv;
-            }
         }
         lap(&mut timings.dual_volumes);
         // Body-flux vectors of the cut cells.
@@ -551,23 +557,25 @@ fn build_links(
                     }
                     for dir in 0..3 {
                         for sgn in [-1isize, 1] {
-                            let mut q = p;
-                            q[dir] = (p[dir] as isize + sgn) as usize;
                             // Stay inside the physical face range.
                             let lim = if dir == d {
                                 n[dir] + PAD
                             } else {
                                 n[dir] + PAD - 1
                             };
-                            if q[dir] < PAD || q[dir] > lim {
+                            let qd = p[dir] as isize + sgn;
+                            if qd < PAD as isize || qd as usize > lim {
                                 continue;
                             }
-                            let nb = grid.at(q[0], q[1], q[2]);
+                            // grid.at(q) for q = p ± e_dir.
+                            let nb = (idx as isize + sgn * s[dir] as isize) as usize;
                             let pn = phi[d][nb];
                             let inner = beta[d][nb] == 0.0 || (no_slip && pn <= 0.0);
                             if !inner {
                                 continue;
                             }
+                            let mut q = p;
+                            q[dir] = qd as usize;
                             let theta = if pf > 0.0 && pn < pf {
                                 (pf / (pf - pn)).clamp(1e-3, 1.0)
                             } else {
