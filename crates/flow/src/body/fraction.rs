@@ -141,9 +141,10 @@ pub fn cell_fluid_fraction(shape: &Shape, centre: [f64; 3], size: [f64; 3]) -> f
     SDF_MEMO.with(|memo| match memo.try_borrow_mut() {
         Ok(mut memo) => {
             memo.begin();
-            let mut sdf = |r: [f64; 3]| {
-                let x = at(r);
-                memo.get(x, |x| shape.distance(x))
+            let mut sdf = MemoSdf {
+                memo: &mut memo,
+                shape,
+                centre,
             };
             cell_node(&mut sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
         }
@@ -182,6 +183,80 @@ pub(crate) fn cell_fluid_fraction_unmemoised(
     let half = [0.5 * size[0], 0.5 * size[1], 0.5 * size[2]];
     cell_node(&mut sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
     (acc[0] / (size[0] * size[1] * size[2])).clamp(0.0, 1.0)
+}
+
+/// The distance of the octree's points (relative to the cell centre): one point, or a node's
+/// eight corners at once (which a memo may evaluate together).
+trait Sdf {
+    fn at(&mut self, r: [f64; 3]) -> f64;
+    fn corners(&mut self, r: &[[f64; 3]; 8]) -> [f64; 8] {
+        let mut d = [0.0; 8];
+        for k in 0..8 {
+            d[k] = self.at(r[k]);
+        }
+        d
+    }
+}
+
+impl<F: FnMut([f64; 3]) -> f64> Sdf for F {
+    fn at(&mut self, r: [f64; 3]) -> f64 {
+        self(r)
+    }
+}
+
+/// [`Shape::distance`] at `centre + r` through the memo; an ellipsoid's missing corners are
+/// evaluated four at a time (`ellipsoid_distance_lanes`: the same bits as one by one).
+struct MemoSdf<'a> {
+    memo: &'a mut SdfMemo,
+    shape: &'a Shape,
+    centre: [f64; 3],
+}
+
+impl MemoSdf<'_> {
+    fn point(&self, r: [f64; 3]) -> [f64; 3] {
+        let c = self.centre;
+        [c[0] + r[0], c[1] + r[1], c[2] + r[2]]
+    }
+}
+
+impl Sdf for MemoSdf<'_> {
+    fn at(&mut self, r: [f64; 3]) -> f64 {
+        let x = self.point(r);
+        let shape = self.shape;
+        self.memo.get(x, |x| shape.distance(x))
+    }
+    fn corners(&mut self, r: &[[f64; 3]; 8]) -> [f64; 8] {
+        let Shape::Ellipsoid { semi_axes } = self.shape else {
+            let mut d = [0.0; 8];
+            for k in 0..8 {
+                d[k] = self.at(r[k]);
+            }
+            return d;
+        };
+        let x = r.map(|rk| self.point(rk));
+        let mut d = [0.0; 8];
+        let mut missing = [0usize; 8];
+        let mut n = 0;
+        for k in 0..8 {
+            match self.memo.lookup(x[k]) {
+                Some(v) => d[k] = v,
+                None => {
+                    missing[n] = k;
+                    n += 1;
+                }
+            }
+        }
+        for group in missing[..n].chunks(4) {
+            // A short group repeats its last point (evaluated, not used).
+            let pts = [0, 1, 2, 3].map(|i| x[group[i.min(group.len() - 1)]]);
+            let v = super::ellipsoid::ellipsoid_distance_lanes(*semi_axes, &pts);
+            for (i, &k) in group.iter().enumerate() {
+                d[k] = v[i];
+                self.memo.insert(x[k], v[i]);
+            }
+        }
+        d
+    }
 }
 
 /// Slots of the distance memo (a power of two): a cut cell's octree asks for a few hundred
@@ -223,8 +298,7 @@ impl SdfMemo {
 
     fn get(&mut self, x: [f64; 3], eval: impl FnOnce([f64; 3]) -> f64) -> f64 {
         let key = x.map(f64::to_bits);
-        let mixed = key[0] ^ key[1].rotate_left(21) ^ key[2].rotate_left(42);
-        let mut slot = (mixed.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40) as usize % MEMO_SLOTS;
+        let mut slot = Self::slot(key);
         for _ in 0..MEMO_PROBES {
             if self.stamps[slot] != self.generation {
                 let v = eval(x);
@@ -239,6 +313,45 @@ impl SdfMemo {
             slot = (slot + 1) % MEMO_SLOTS;
         }
         eval(x)
+    }
+
+    /// The stored value of x, if any.
+    fn lookup(&self, x: [f64; 3]) -> Option<f64> {
+        let key = x.map(f64::to_bits);
+        let mut slot = Self::slot(key);
+        for _ in 0..MEMO_PROBES {
+            if self.stamps[slot] != self.generation {
+                return None;
+            }
+            if self.keys[slot] == key {
+                return Some(self.values[slot]);
+            }
+            slot = (slot + 1) % MEMO_SLOTS;
+        }
+        None
+    }
+
+    /// Store x's value (dropped when its probes are all taken).
+    fn insert(&mut self, x: [f64; 3], v: f64) {
+        let key = x.map(f64::to_bits);
+        let mut slot = Self::slot(key);
+        for _ in 0..MEMO_PROBES {
+            if self.stamps[slot] != self.generation {
+                self.stamps[slot] = self.generation;
+                self.keys[slot] = key;
+                self.values[slot] = v;
+                return;
+            }
+            if self.keys[slot] == key {
+                return;
+            }
+            slot = (slot + 1) % MEMO_SLOTS;
+        }
+    }
+
+    fn slot(key: [u64; 3]) -> usize {
+        let mixed = key[0] ^ key[1].rotate_left(21) ^ key[2].rotate_left(42);
+        (mixed.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40) as usize % MEMO_SLOTS
     }
 }
 
@@ -451,7 +564,7 @@ fn clip_rect(h: [f64; 2], d0: f64, gu: f64, gv: f64) -> (f64, f64, f64) {
 }
 
 fn cell_node(
-    sdf: &mut impl FnMut([f64; 3]) -> f64,
+    sdf: &mut impl Sdf,
     c: [f64; 3],
     h: [f64; 3],
     depth: u32,
@@ -459,7 +572,7 @@ fn cell_node(
     tol_e: f64,
     acc: &mut [f64; 4],
 ) {
-    let d0 = sdf(c);
+    let d0 = sdf.at(c);
     let half_diagonal = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
     let v = 8.0 * h[0] * h[1] * h[2];
     if d0 >= half_diagonal {
@@ -473,11 +586,11 @@ fn cell_node(
         return;
     }
     // Corner k has signs (bit 0 → x, bit 1 → y, bit 2 → z).
-    let mut d = [0.0; 8];
-    for (k, dk) in d.iter_mut().enumerate() {
+    let corners = std::array::from_fn(|k| {
         let s = corner_signs(k);
-        *dk = sdf([c[0] + s[0] * h[0], c[1] + s[1] * h[1], c[2] + s[2] * h[2]]);
-    }
+        [c[0] + s[0] * h[0], c[1] + s[1] * h[1], c[2] + s[2] * h[2]]
+    });
+    let d = sdf.corners(&corners);
     let mean = d.iter().sum::<f64>() / 8.0;
     if depth >= max_depth || (d0 - mean).abs() <= tol_e {
         let mut g = [0.0; 3];
