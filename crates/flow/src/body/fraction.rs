@@ -126,12 +126,237 @@ impl FaceLattice<'_> {
 /// Fraction of the axis-aligned box cell (centre, full side lengths `size`) lying in fluid.
 /// Accurate to ~1e-4 of the cell volume.
 pub fn cell_fluid_fraction(shape: &Shape, centre: [f64; 3], size: [f64; 3]) -> f64 {
-    let sdf = |r: [f64; 3]| shape.distance([centre[0] + r[0], centre[1] + r[1], centre[2] + r[2]]);
+    let at = |r: [f64; 3]| [centre[0] + r[0], centre[1] + r[1], centre[2] + r[2]];
     let tol_e = CELL_TOL_FACTOR * FRACTION_TOL * size[0].min(size[1]).min(size[2]);
     let mut acc = [0.0; 4];
     let half = [0.5 * size[0], 0.5 * size[1], 0.5 * size[2]];
-    cell_node(&sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+    // The octree asks for most points several times (a node's corners are its parent's
+    // corners, centre, edge and face midpoints, shared with its siblings): each distinct
+    // point is evaluated once (`SdfMemo`), which changes no bit of the result.
+    if cheap_distance(shape) {
+        let mut sdf = |r: [f64; 3]| shape.distance(at(r));
+        cell_node(&mut sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+        return (acc[0] / (size[0] * size[1] * size[2])).clamp(0.0, 1.0);
+    }
+    SDF_MEMO.with(|memo| match memo.try_borrow_mut() {
+        Ok(mut memo) => {
+            memo.begin();
+            let mut sdf = MemoSdf {
+                memo: &mut memo,
+                shape,
+                centre,
+            };
+            cell_node(&mut sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+        }
+        // Only a distance that itself asked for a cell fraction could get here.
+        Err(_) => {
+            let mut sdf = |r: [f64; 3]| shape.distance(at(r));
+            cell_node(&mut sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+        }
+    });
     (acc[0] / (size[0] * size[1] * size[2])).clamp(0.0, 1.0)
+}
+
+/// Whether the distance costs less than a memo look-up (a few ns: a norm or a box
+/// distance), so that [`cell_fluid_fraction`] evaluates it every time it is asked for.
+fn cheap_distance(shape: &Shape) -> bool {
+    match shape {
+        Shape::Sphere { .. } | Shape::Cuboid { .. } => true,
+        Shape::Translated { shape, .. } => cheap_distance(shape),
+        Shape::Placed(p) => cheap_distance(&p.shape),
+        _ => false,
+    }
+}
+
+/// The plain octree of [`cell_fluid_fraction`], every point evaluated where it is asked for:
+/// the reference the memoised one is checked against (bit for bit).
+#[cfg(test)]
+pub(crate) fn cell_fluid_fraction_unmemoised(
+    shape: &Shape,
+    centre: [f64; 3],
+    size: [f64; 3],
+) -> f64 {
+    let mut sdf =
+        |r: [f64; 3]| shape.distance([centre[0] + r[0], centre[1] + r[1], centre[2] + r[2]]);
+    let tol_e = CELL_TOL_FACTOR * FRACTION_TOL * size[0].min(size[1]).min(size[2]);
+    let mut acc = [0.0; 4];
+    let half = [0.5 * size[0], 0.5 * size[1], 0.5 * size[2]];
+    cell_node(&mut sdf, [0.0; 3], half, 0, MAX_DEPTH, tol_e, &mut acc);
+    (acc[0] / (size[0] * size[1] * size[2])).clamp(0.0, 1.0)
+}
+
+/// The distance of the octree's points (relative to the cell centre): one point, or a node's
+/// eight corners at once (which a memo may evaluate together).
+trait Sdf {
+    fn at(&mut self, r: [f64; 3]) -> f64;
+    fn corners(&mut self, r: &[[f64; 3]; 8]) -> [f64; 8] {
+        let mut d = [0.0; 8];
+        for k in 0..8 {
+            d[k] = self.at(r[k]);
+        }
+        d
+    }
+}
+
+impl<F: FnMut([f64; 3]) -> f64> Sdf for F {
+    fn at(&mut self, r: [f64; 3]) -> f64 {
+        self(r)
+    }
+}
+
+/// [`Shape::distance`] at `centre + r` through the memo; an ellipsoid's missing corners are
+/// evaluated four at a time (`ellipsoid_distance_lanes`: the same bits as one by one).
+struct MemoSdf<'a> {
+    memo: &'a mut SdfMemo,
+    shape: &'a Shape,
+    centre: [f64; 3],
+}
+
+impl MemoSdf<'_> {
+    fn point(&self, r: [f64; 3]) -> [f64; 3] {
+        let c = self.centre;
+        [c[0] + r[0], c[1] + r[1], c[2] + r[2]]
+    }
+}
+
+impl Sdf for MemoSdf<'_> {
+    fn at(&mut self, r: [f64; 3]) -> f64 {
+        let x = self.point(r);
+        let shape = self.shape;
+        self.memo.get(x, |x| shape.distance(x))
+    }
+    fn corners(&mut self, r: &[[f64; 3]; 8]) -> [f64; 8] {
+        let Shape::Ellipsoid { semi_axes } = self.shape else {
+            let mut d = [0.0; 8];
+            for k in 0..8 {
+                d[k] = self.at(r[k]);
+            }
+            return d;
+        };
+        let x = r.map(|rk| self.point(rk));
+        let mut d = [0.0; 8];
+        let mut missing = [0usize; 8];
+        let mut n = 0;
+        for k in 0..8 {
+            match self.memo.lookup(x[k]) {
+                Some(v) => d[k] = v,
+                None => {
+                    missing[n] = k;
+                    n += 1;
+                }
+            }
+        }
+        for group in missing[..n].chunks(4) {
+            // A short group repeats its last point (evaluated, not used).
+            let pts = [0, 1, 2, 3].map(|i| x[group[i.min(group.len() - 1)]]);
+            let v = super::ellipsoid::ellipsoid_distance_lanes(*semi_axes, &pts);
+            for (i, &k) in group.iter().enumerate() {
+                d[k] = v[i];
+                self.memo.insert(x[k], v[i]);
+            }
+        }
+        d
+    }
+}
+
+/// Slots of the distance memo (a power of two): a cut cell's octree asks for a few hundred
+/// distinct points, up to 33³ at full depth everywhere (then the later points go unstored).
+const MEMO_SLOTS: usize = 1 << 12;
+/// Linear-probing length before a point is evaluated without being stored.
+const MEMO_PROBES: usize = 8;
+
+/// Signed distances of one octree, keyed by the exact bits of the point passed to
+/// `Shape::distance`: a hit returns the very value that call returned, so the fraction is
+/// the same bits as without the memo, whatever the hit rate (a point reached by two
+/// roundings that differ in the last bit is simply evaluated twice). One per thread, reused
+/// from call to call (no allocation per cell); a generation stamp empties it in O(1).
+struct SdfMemo {
+    keys: Vec<[u64; 3]>,
+    values: Vec<f64>,
+    stamps: Vec<u32>,
+    generation: u32,
+}
+
+impl SdfMemo {
+    fn new() -> Self {
+        Self {
+            keys: vec![[0; 3]; MEMO_SLOTS],
+            values: vec![0.0; MEMO_SLOTS],
+            stamps: vec![0; MEMO_SLOTS],
+            generation: 0,
+        }
+    }
+
+    /// Forget every stored point.
+    fn begin(&mut self) {
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamps.fill(0);
+            self.generation = 1;
+        }
+    }
+
+    fn get(&mut self, x: [f64; 3], eval: impl FnOnce([f64; 3]) -> f64) -> f64 {
+        let key = x.map(f64::to_bits);
+        let mut slot = Self::slot(key);
+        for _ in 0..MEMO_PROBES {
+            if self.stamps[slot] != self.generation {
+                let v = eval(x);
+                self.stamps[slot] = self.generation;
+                self.keys[slot] = key;
+                self.values[slot] = v;
+                return v;
+            }
+            if self.keys[slot] == key {
+                return self.values[slot];
+            }
+            slot = (slot + 1) % MEMO_SLOTS;
+        }
+        eval(x)
+    }
+
+    /// The stored value of x, if any.
+    fn lookup(&self, x: [f64; 3]) -> Option<f64> {
+        let key = x.map(f64::to_bits);
+        let mut slot = Self::slot(key);
+        for _ in 0..MEMO_PROBES {
+            if self.stamps[slot] != self.generation {
+                return None;
+            }
+            if self.keys[slot] == key {
+                return Some(self.values[slot]);
+            }
+            slot = (slot + 1) % MEMO_SLOTS;
+        }
+        None
+    }
+
+    /// Store x's value (dropped when its probes are all taken).
+    fn insert(&mut self, x: [f64; 3], v: f64) {
+        let key = x.map(f64::to_bits);
+        let mut slot = Self::slot(key);
+        for _ in 0..MEMO_PROBES {
+            if self.stamps[slot] != self.generation {
+                self.stamps[slot] = self.generation;
+                self.keys[slot] = key;
+                self.values[slot] = v;
+                return;
+            }
+            if self.keys[slot] == key {
+                return;
+            }
+            slot = (slot + 1) % MEMO_SLOTS;
+        }
+    }
+
+    fn slot(key: [u64; 3]) -> usize {
+        let mixed = key[0] ^ key[1].rotate_left(21) ^ key[2].rotate_left(42);
+        (mixed.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40) as usize % MEMO_SLOTS
+    }
+}
+
+thread_local! {
+    static SDF_MEMO: std::cell::RefCell<SdfMemo> = std::cell::RefCell::new(SdfMemo::new());
 }
 
 /// Solid volume and centroid of `shape` by the cell octree over its (cubified) bounding box,
@@ -221,9 +446,9 @@ fn solid_octree(
         0.5 * (hi[1] - lo[1]),
         0.5 * (hi[2] - lo[2]),
     ];
-    let rel = |r: [f64; 3]| sdf([c[0] + r[0], c[1] + r[1], c[2] + r[2]]);
+    let mut rel = |r: [f64; 3]| sdf([c[0] + r[0], c[1] + r[1], c[2] + r[2]]);
     let mut acc = [0.0; 4];
-    cell_node(&rel, [0.0; 3], half, 0, max_depth, tol_e, &mut acc);
+    cell_node(&mut rel, [0.0; 3], half, 0, max_depth, tol_e, &mut acc);
     let v_box = 8.0 * half[0] * half[1] * half[2];
     let v_solid = v_box - acc[0];
     if v_solid <= 0.0 {
@@ -339,7 +564,7 @@ fn clip_rect(h: [f64; 2], d0: f64, gu: f64, gv: f64) -> (f64, f64, f64) {
 }
 
 fn cell_node(
-    sdf: &impl Fn([f64; 3]) -> f64,
+    sdf: &mut impl Sdf,
     c: [f64; 3],
     h: [f64; 3],
     depth: u32,
@@ -347,7 +572,7 @@ fn cell_node(
     tol_e: f64,
     acc: &mut [f64; 4],
 ) {
-    let d0 = sdf(c);
+    let d0 = sdf.at(c);
     let half_diagonal = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
     let v = 8.0 * h[0] * h[1] * h[2];
     if d0 >= half_diagonal {
@@ -361,11 +586,11 @@ fn cell_node(
         return;
     }
     // Corner k has signs (bit 0 → x, bit 1 → y, bit 2 → z).
-    let mut d = [0.0; 8];
-    for (k, dk) in d.iter_mut().enumerate() {
+    let corners = std::array::from_fn(|k| {
         let s = corner_signs(k);
-        *dk = sdf([c[0] + s[0] * h[0], c[1] + s[1] * h[1], c[2] + s[2] * h[2]]);
-    }
+        [c[0] + s[0] * h[0], c[1] + s[1] * h[1], c[2] + s[2] * h[2]]
+    });
+    let d = sdf.corners(&corners);
     let mean = d.iter().sum::<f64>() / 8.0;
     if depth >= max_depth || (d0 - mean).abs() <= tol_e {
         let mut g = [0.0; 3];
@@ -461,6 +686,33 @@ fn box_halfspace(h: [f64; 3], d0: f64, g: [f64; 3]) -> (f64, [f64; 3]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn memoised_cell_fractions_are_the_plain_octree_bit_for_bit() {
+        // Cells cut by the surfaces whose distances are memoised (ellipsoid: Newton; REMUS:
+        // Myring root finding and fins), at sizes and offsets whose relative corner
+        // coordinates round differently: the memo may miss a shared point, never change it.
+        for shape in [
+            Shape::Ellipsoid {
+                semi_axes: [0.665, 0.0955, 0.0955],
+            },
+            Shape::remus100(true),
+        ] {
+            let mut cut = 0;
+            for k in 0..400 {
+                let t = k as f64 / 400.0;
+                let a = 23.0 * t;
+                let r = 0.09 + 0.02 * (7.0 * a).sin();
+                let c = [-0.65 + 1.3 * t, r * a.cos(), r * a.sin()];
+                let size = [0.0137 + 0.01 * t, 0.0129, 0.0211 - 0.008 * t];
+                let f = cell_fluid_fraction(&shape, c, size);
+                let g = cell_fluid_fraction_unmemoised(&shape, c, size);
+                assert_eq!(f.to_bits(), g.to_bits(), "cell at {c:?}: {f} vs {g}");
+                cut += usize::from(f > 0.0 && f < 1.0);
+            }
+            assert!(cut > 50, "only {cut} cut cells tested");
+        }
+    }
 
     #[test]
     fn box_halfspace_axis_aligned_planes_are_exact() {

@@ -32,6 +32,7 @@ pub fn hull() -> MyringHull {
         theta: 0.436,
         d: 0.191,
         cb_aft_of_nose: CB_AFT_OF_NOSE,
+        derived: Default::default(),
     }
 }
 
@@ -70,6 +71,7 @@ pub fn fin(angle_deg: f64) -> FinPlanform {
         post_chord_fraction: FIN_POST_CHORD_FRACTION,
         thickness_ratio: FIN_THICKNESS_RATIO,
         angle_deg,
+        derived: Default::default(),
     }
 }
 
