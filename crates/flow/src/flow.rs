@@ -386,18 +386,14 @@ pub(crate) fn predict(
         work.wall_load = wm.add_source(profiles, &mut work.rhs, setup.rho, c_new, c_old);
     }
     for d in 0..3 {
-        let hi = PAD + g.n[2] + usize::from(d == 2);
+        let end = g.face_end(d);
         let (u, rhs, prev) = (&state.u[d], &work.rhs[d], &state.rhs_prev[d]);
-        par::for_planes(&mut work.ustar[d], plane, PAD..hi, |kp, out| {
+        par::for_planes(&mut work.ustar[d], plane, PAD..end[2], |kp, out| {
             let base = kp * plane;
             // A row loop, not `Grid::face_points`: the step's bulk loops keep their hand-written
             // rows (the point iterator cost ~2 % of the step's instructions here).
-            let mut hi_ij = [PAD + g.n[0], PAD + g.n[1]];
-            if d < 2 {
-                hi_ij[d] += 1;
-            }
-            for jp in PAD..hi_ij[1] {
-                for ip in PAD..hi_ij[0] {
+            for jp in PAD..end[1] {
+                for ip in PAD..end[0] {
                     let idx = g.at(ip, jp, kp);
                     let pd = [ip, jp, kp][d];
                     out[idx - base] = if g.on_symmetry_face(d, pd) {

@@ -188,10 +188,9 @@ impl Grid {
         [0, 1, 2].map(|d| [self.edge[d][PAD], self.edge[d][PAD + self.n[d]]])
     }
 
-    /// Padded index of Poisson cell c and back: cell (i,j,k) ↔ padded (i+PAD, …).
-    #[inline(always)]
     /// Exclusive upper padded index per axis of the faces normal to `d` (one more face than
     /// cells along `d`).
+    #[inline(always)]
     pub fn face_end(&self, d: usize) -> [usize; 3] {
         [
             PAD + self.n[0] + usize::from(d == 0),

@@ -67,16 +67,12 @@ pub fn correct(
         }
     };
     for d in 0..3 {
-        let hi = PAD + g.n[2] + usize::from(d == 2);
+        let end = g.face_end(d);
         let (us, beta, inv_dist) = (&ustar[d], &mask.beta[d], &mask.inv_dist[d]);
-        par::for_planes(&mut u[d], plane, PAD..hi, |kp, o| {
+        par::for_planes(&mut u[d], plane, PAD..end[2], |kp, o| {
             let base = kp * plane;
-            let mut hi_ij = [PAD + g.n[0], PAD + g.n[1]];
-            if d < 2 {
-                hi_ij[d] += 1;
-            }
-            for jp in PAD..hi_ij[1] {
-                for ip in PAD..hi_ij[0] {
+            for jp in PAD..end[1] {
+                for ip in PAD..end[0] {
                     let idx = g.at(ip, jp, kp);
                     let pd = [ip, jp, kp][d];
                     o[idx - base] = if g.on_symmetry_face(d, pd) {

@@ -136,68 +136,49 @@ impl MyringHull {
 
     fn profile(&self) -> Profile<'_> {
         let key = self.key();
-        let from = |q: &ProfileNumbers| Profile {
-            h: self,
-            xn: q.xn,
-            lf: q.lf,
-            l: q.l,
-            ca: q.ca,
-            cb: q.cb,
-            r0: q.r0,
-            rl: q.rl,
-            pieces: q.pieces,
-        };
         if let Some(q) = self.derived.0.get() {
             // Branch-free comparison (an array `==` calls memcmp).
             if q.key.iter().zip(&key).fold(0, |acc, (a, b)| acc | (a ^ b)) == 0 {
-                return from(q);
+                return Profile { h: self, n: *q };
             }
         }
-        let p = self.profile_uncached();
-        let q = ProfileNumbers {
-            key,
-            xn: p.xn,
-            lf: p.lf,
-            l: p.l,
-            ca: p.ca,
-            cb: p.cb,
-            r0: p.r0,
-            rl: p.rl,
-            pieces: p.pieces,
-        };
-        let _ = self.derived.0.set(q);
+        let p = self.profile_uncached(key);
+        let _ = self.derived.0.set(p.n);
         p
     }
 
-    fn profile_uncached(&self) -> Profile<'_> {
+    fn profile_uncached(&self, key: [u64; 9]) -> Profile<'_> {
         let (ca, cb) = self.tail_coefficients();
         let (xn, lf, l) = (self.nose_length(), self.forward_length(), self.length());
         let mut p = Profile {
             h: self,
-            xn,
-            lf,
-            l,
-            ca,
-            cb,
-            r0: 0.0,
-            rl: 0.0,
-            pieces: [Piece {
-                lo: 0.0,
-                hi: 0.0,
-                r_min: 0.0,
-                r_max: 0.0,
-                cylinder: false,
-            }; 3],
+            n: ProfileNumbers {
+                key,
+                xn,
+                lf,
+                l,
+                ca,
+                cb,
+                r0: 0.0,
+                rl: 0.0,
+                pieces: [Piece {
+                    lo: 0.0,
+                    hi: 0.0,
+                    r_min: 0.0,
+                    r_max: 0.0,
+                    cylinder: false,
+                }; 3],
+            },
         };
         let half_d = 0.5 * self.d;
-        p.r0 = p.radius_and_slope(0.0).0;
-        p.rl = p.radius_and_slope(l).0;
+        p.n.r0 = p.radius_and_slope(0.0).0;
+        p.n.rl = p.radius_and_slope(l).0;
         // Validation guarantees r is monotone on the nose and the tail, so r ∈ [end, d/2].
-        p.pieces = [
+        p.n.pieces = [
             Piece {
                 lo: 0.0,
                 hi: xn,
-                r_min: p.r0,
+                r_min: p.n.r0,
                 r_max: half_d,
                 cylinder: false,
             },
@@ -211,7 +192,7 @@ impl MyringHull {
             Piece {
                 lo: lf,
                 hi: l,
-                r_min: p.rl,
+                r_min: p.n.rl,
                 r_max: half_d,
                 cylinder: false,
             },
@@ -307,19 +288,12 @@ impl MyringHull {
 /// The profile with its derived constants computed once (tan θ is not cheap).
 struct Profile<'a> {
     h: &'a MyringHull,
-    xn: f64,
-    lf: f64,
-    l: f64,
-    ca: f64,
-    cb: f64,
-    r0: f64,
-    rl: f64,
-    pieces: [Piece; 3],
+    n: ProfileNumbers,
 }
 
 impl super::revolution::Profile for Profile<'_> {
     fn length(&self) -> f64 {
-        self.l
+        self.n.l
     }
 
     fn scale(&self) -> f64 {
@@ -327,16 +301,16 @@ impl super::revolution::Profile for Profile<'_> {
     }
 
     fn pieces(&self) -> &[Piece] {
-        &self.pieces
+        &self.n.pieces
     }
 
     fn end_radii(&self) -> (f64, f64) {
-        (self.r0, self.rl)
+        (self.n.r0, self.n.rl)
     }
 
     fn radius_and_slope(&self, xi: f64) -> (f64, f64) {
         let half_d = 0.5 * self.h.d;
-        if xi <= self.xn {
+        if xi <= self.n.xn {
             let z = (xi + self.h.a_offset - self.h.a) / self.h.a;
             // w → 0 only for a_offset = 0 at the tip, where the slope is infinite; keep finite.
             let w = (1.0 - z * z).max(1e-300);
@@ -348,11 +322,11 @@ impl super::revolution::Profile for Profile<'_> {
                 let r = half_d * w.powf(1.0 / self.h.n);
                 (r, r / (self.h.n * w) * dw)
             }
-        } else if xi <= self.lf {
+        } else if xi <= self.n.lf {
             (half_d, 0.0)
         } else {
-            let tau = xi - self.lf;
-            let (ca, cb) = (self.ca, self.cb);
+            let tau = xi - self.n.lf;
+            let (ca, cb) = (self.n.ca, self.n.cb);
             (
                 half_d - ca * tau * tau + cb * tau * tau * tau,
                 -2.0 * ca * tau + 3.0 * cb * tau * tau,
@@ -362,7 +336,7 @@ impl super::revolution::Profile for Profile<'_> {
 
     fn radius_slope_curvature(&self, xi: f64) -> (f64, f64, f64) {
         let (r, dr) = self.radius_and_slope(xi);
-        if xi <= self.xn {
+        if xi <= self.n.xn {
             // r = R w^(1/n): r'' = r [ (1/n)(1/n − 1) (w'/w)² + (1/n) w''/w ].
             let z = (xi + self.h.a_offset - self.h.a) / self.h.a;
             let w = (1.0 - z * z).max(1e-300);
@@ -370,11 +344,11 @@ impl super::revolution::Profile for Profile<'_> {
             let ddw = -2.0 / (self.h.a * self.h.a);
             let m = 1.0 / self.h.n;
             (r, dr, r * (m * (m - 1.0) * (dw / w).powi(2) + m * ddw / w))
-        } else if xi <= self.lf {
+        } else if xi <= self.n.lf {
             (r, dr, 0.0)
         } else {
-            let tau = xi - self.lf;
-            let (ca, cb) = (self.ca, self.cb);
+            let tau = xi - self.n.lf;
+            let (ca, cb) = (self.n.ca, self.n.cb);
             (r, dr, -2.0 * ca + 6.0 * cb * tau)
         }
     }
