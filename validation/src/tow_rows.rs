@@ -34,12 +34,15 @@ impl TowRow {
     }
 }
 
+/// Hoerner's form factor of a body of revolution of diameter/length ratio `d_over_l`.
+pub fn hoerner_form_factor(d_over_l: f64) -> f64 {
+    1.0 + 1.5 * d_over_l.powf(1.5) + 7.0 * d_over_l.powi(3)
+}
+
 /// ITTC-1957 × Hoerner's form factor: the resistance [N] of a body of revolution of length
 /// `l`, diameter `d` and wetted area `s` at speed `v` in a fluid (ρ, ν).
 pub fn form_factor_resistance(l: f64, d: f64, s: f64, v: f64, rho: f64, nu: f64) -> f64 {
-    let ratio = d / l;
-    let k = 1.0 + 1.5 * ratio.powf(1.5) + 7.0 * ratio.powi(3);
-    k * ittc_1957(v * l / nu) * 0.5 * rho * v * v * s
+    hoerner_form_factor(d / l) * ittc_1957(v * l / nu) * 0.5 * rho * v * v * s
 }
 
 /// The shipped SUBOFF case straight ahead against ITTC-1957 × Hoerner, within `tolerance`.
@@ -78,7 +81,7 @@ pub fn suboff_resistance(configs: &Path, out: &Path, tolerance: f64) -> anyhow::
             "C_T {:.4e} (friction part {:.4e}), ITTC-1957 × Hoerner (k = {:.3}) on the overall {:.3} m; the OpenFOAM peer reads 104.1 N (validation/openfoam/suboff)",
             r.c_t,
             -r.friction[0] * (setup.reference_length.powi(2)) / r.reference_area,
-            1.0 + 1.5 * (d / l).powf(1.5) + 7.0 * (d / l).powi(3),
+            hoerner_form_factor(d / l),
             l
         ),
     })

@@ -198,8 +198,9 @@ impl WallModel {
     }
 
     fn stress_of(&self, c: usize, v: &[f64]) -> f64 {
+        // Only the first three nodes: u_τ reads up to nine stresses per column and step.
         let h = self.columns[c].height;
-        let y = self.eta.map(|e| e * h);
+        let y = [self.eta[0] * h, self.eta[1] * h, self.eta[2] * h];
         -self.nu * wall_gradient(&y, &v[c * NODES..(c + 1) * NODES])
     }
 
@@ -302,7 +303,7 @@ fn partner_columns(columns: &[Column], stride: [usize; 3]) -> Vec<[[u32; 4]; 2]>
 }
 
 /// ∂v/∂y at y = 0, second order one-sided on the first three (unequal) spacings.
-fn wall_gradient(y: &[f64; NODES], v: &[f64]) -> f64 {
+fn wall_gradient(y: &[f64], v: &[f64]) -> f64 {
     let (h1, h2) = (y[1] - y[0], y[2] - y[1]);
     -(2.0 * h1 + h2) / (h1 * (h1 + h2)) * v[0] + (h1 + h2) / (h1 * h2) * v[1]
         - h1 / (h2 * (h1 + h2)) * v[2]
