@@ -100,13 +100,36 @@ unsafe fn add_rows_avx2<const D: usize, const ROT: bool>(
     add_rows::<D, ROT>(g, u, frame, kp, out);
 }
 
-/// [`add`] for component `D`, row by row (x-rows, contiguous). Every stencil neighbour is a
-/// slice of the row's length, so the loop is free of bounds checks and branches and the
-/// compiler vectorises it; w comes from the 1-D coordinate tables (only the x-coordinate
-/// varies along a row). The floating-point operations and their order are those of the
-/// per-face form, so the result is bit-identical to it.
+/// Faces per row segment of [`add_rows`], plus one: the fluxes of one segment live in stack
+/// buffers of this length (5 × 2 KiB, in L1), so rows of any length need no heap.
+const SEG: usize = 256;
+
+/// [`add`] for component `D`, row by row (x-rows, contiguous), each face flux formed once.
+///
+/// A momentum cell's low-side flux along t is its t-neighbour's high-side flux: the same
+/// operands in the same order (w_t does not depend on x_t, so the neighbour's coordinate
+/// gives the same bits), so each flux is formed once and differenced twice. Along x the
+/// segment's n + 1 fluxes are one buffer; along y the previous row's fluxes are kept; along z
+/// (planes are separate tasks) both sides are formed. That is 4 fluxes per face instead of 6.
+/// Every stencil neighbour is a slice of the segment's length, so the loops are free of bounds
+/// checks and branches and vectorise; w comes from the 1-D coordinate tables. The
+/// floating-point operations and their order per value are those of the per-face form, so the
+/// result is bit-identical to it.
 #[inline(always)]
 fn add_rows<const D: usize, const ROT: bool>(
+    g: &Grid,
+    u: &[Vec<f64>; 3],
+    frame: &Frame,
+    kp: usize,
+    out: &mut [f64],
+) {
+    add_rows_in::<D, ROT, SEG>(g, u, frame, kp, out);
+}
+
+/// [`add_rows`] with segments of at most `S − 1` faces (a parameter so that the tests can
+/// split short rows too).
+#[inline(always)]
+fn add_rows_in<const D: usize, const ROT: bool, const S: usize>(
     g: &Grid,
     u: &[Vec<f64>; 3],
     frame: &Frame,
@@ -116,133 +139,137 @@ fn add_rows<const D: usize, const ROT: bool>(
     let e = (D + 1) % 3;
     let f = (D + 2) % 3;
     let s = g.stride;
-    let (sd, se, sf) = (s[D], s[e], s[f]);
-    let ud = &u[D][..];
-    let ue = &u[e][..];
-    let uf = &u[f][..];
-    let omega = [frame.v[3], frame.v[4], frame.v[5]];
     let base = kp * s[2];
     let lo = PAD;
     let hi_x = PAD + g.n[0] + usize::from(D == 0);
     let hi_y = PAD + g.n[1] + usize::from(D == 1);
     let n = hi_x - lo;
-    // Row tables along x (index i ↔ padded ip = lo + i).
-    let edge_x = &g.edge[0][lo..][..n + 1];
-    let centre_x = &g.centre[0][lo..][..n];
-    let width_x = &g.width[0][lo..][..n];
-    let link_x = &g.link[0][lo..][..n];
-    for jp in lo..hi_y {
-        let row = g.at(lo, jp, kp);
-        let sl = |v, o| row_slice(v, row, o, n);
-        let (sd_i, se_i, sf_i) = (sd as isize, se as isize, sf as isize);
-        let d_m2 = sl(ud, -2 * sd_i);
-        let d_m1 = sl(ud, -sd_i);
-        let d_0 = sl(ud, 0);
-        let d_p1 = sl(ud, sd_i);
-        let d_p2 = sl(ud, 2 * sd_i);
-        let e_m2 = sl(ud, -2 * se_i);
-        let e_m1 = sl(ud, -se_i);
-        let e_p1 = sl(ud, se_i);
-        let e_p2 = sl(ud, 2 * se_i);
-        let f_m2 = sl(ud, -2 * sf_i);
-        let f_m1 = sl(ud, -sf_i);
-        let f_p1 = sl(ud, sf_i);
-        let f_p2 = sl(ud, 2 * sf_i);
-        // Transport components at the e- and f-edges: u_t at (0, +t, −d, +t−d).
-        let te_0 = sl(ue, 0);
-        let te_p = sl(ue, se_i);
-        let te_m = sl(ue, -sd_i);
-        let te_pm = sl(ue, se_i - sd_i);
-        let tf_0 = sl(uf, 0);
-        let tf_p = sl(uf, sf_i);
-        let tf_m = sl(uf, -sd_i);
-        let tf_pm = sl(uf, sf_i - sd_i);
-        let o = &mut out[row - base..][..n];
-        // Padded (y, z) indices of this row.
-        let p_yz = [jp, kp];
-        for i in 0..n {
-            // Coordinates of the face: x_D on an edge, the others at centres; index by
-            // direction (only x varies along the row, the rest are row constants).
-            let xc = |t: usize| -> f64 {
-                if t == 0 {
-                    centre_x[i]
-                } else {
-                    g.centre[t][p_yz[t - 1]]
+    let omega = [frame.v[3], frame.v[4], frame.v[5]];
+    let (ue, uf) = (&u[e][..], &u[f][..]);
+    let (sd, se, sf) = (s[D] as isize, s[e] as isize, s[f] as isize);
+    // Flux buffers: along x (n + 1 per segment), y (this row and the one below), z (this
+    // plane's high and low sides).
+    let (mut bx, mut by_a, mut by_b, mut bz_hi, mut bz_lo) =
+        ([0.0; S], [0.0; S], [0.0; S], [0.0; S], [0.0; S]);
+    let mut seg = 0;
+    while seg < n {
+        let m = (n - seg).min(S - 1);
+        let ip0 = lo + seg;
+        // Metric of direction t at the segment's faces: x from its table, y and z per row.
+        let width_x = &g.width[0][ip0..][..m];
+        let link_x = &g.link[0][ip0..][..m];
+        let (mut by_lo, mut by_hi) = (&mut by_a[..m], &mut by_b[..m]);
+        // The y-fluxes below the first row.
+        flux_row::<D, 1>(
+            g,
+            u,
+            frame,
+            g.at(ip0, lo, kp) - s[1],
+            ip0,
+            lo - 1,
+            kp,
+            by_lo,
+        );
+        for jp in lo..hi_y {
+            let row = g.at(ip0, jp, kp);
+            flux_row::<D, 0>(g, u, frame, row - 1, ip0 - 1, jp, kp, &mut bx[..m + 1]);
+            flux_row::<D, 1>(g, u, frame, row, ip0, jp, kp, by_hi);
+            flux_row::<D, 2>(g, u, frame, row, ip0, jp, kp, &mut bz_hi[..m]);
+            flux_row::<D, 2>(g, u, frame, row - s[2], ip0, jp, kp - 1, &mut bz_lo[..m]);
+            // Flux pair (high, low) and length of direction t at face i.
+            let (bx_lo, bx_hi) = (&bx[..m], &bx[1..m + 1]);
+            let pair = |t: usize, i: usize| -> (f64, f64) {
+                match t {
+                    0 => (bx_hi[i], bx_lo[i]),
+                    1 => (by_hi[i], by_lo[i]),
+                    _ => (bz_hi[i], bz_lo[i]),
                 }
             };
-            let xe_lo = |t: usize| -> f64 {
-                if t == 0 {
-                    edge_x[i]
+            let p_yz = [jp, kp];
+            let link_d = |i: usize| {
+                if D == 0 {
+                    link_x[i]
                 } else {
-                    g.edge[t][p_yz[t - 1]]
+                    g.link[D][p_yz[D - 1]]
                 }
             };
-            let xe_hi = |t: usize| -> f64 {
-                if t == 0 {
-                    edge_x[i + 1]
-                } else {
-                    g.edge[t][p_yz[t - 1] + 1]
-                }
-            };
-            let width = |t: usize| -> f64 {
+            let width = |t: usize, i: usize| {
                 if t == 0 {
                     width_x[i]
                 } else {
                     g.width[t][p_yz[t - 1]]
                 }
             };
-            let link = |t: usize| -> f64 {
-                if t == 0 {
-                    link_x[i]
-                } else {
-                    g.link[t][p_yz[t - 1]]
+            let sl = |v, o| row_slice(v, row, o, m);
+            let (te_0, te_p, te_m, te_pm) = (sl(ue, 0), sl(ue, se), sl(ue, -sd), sl(ue, se - sd));
+            let (tf_0, tf_p, tf_m, tf_pm) = (sl(uf, 0), sl(uf, sf), sl(uf, -sd), sl(uf, sf - sd));
+            let o = &mut out[row - base..][..m];
+            for i in 0..m {
+                let (hi, lo) = pair(D, i);
+                let mut c = (hi - lo) / link_d(i);
+                let (hi, lo) = pair(e, i);
+                c += (hi - lo) / width(e, i);
+                let (hi, lo) = pair(f, i);
+                c += (hi - lo) / width(f, i);
+                // Ω × u, other components averaged to the face.
+                if ROT {
+                    let ue_f = 0.25 * (te_0[i] + te_p[i] + te_m[i] + te_pm[i]);
+                    let uf_f = 0.25 * (tf_0[i] + tf_p[i] + tf_m[i] + tf_pm[i]);
+                    c += omega[e] * uf_f - omega[f] * ue_f;
                 }
-            };
-            let mut x = [0.0; 3];
-            x[D] = xe_lo(D);
-            x[e] = xc(e);
-            x[f] = xc(f);
-            // Along d: transport at the cell centres either side; w_d does not vary along d.
-            let wd = frame.w(D, x);
-            let a_hi = 0.5 * (d_0[i] + d_p1[i]) - wd;
-            let a_lo = 0.5 * (d_m1[i] + d_0[i]) - wd;
-            let fl_hi = flux(a_hi, d_m1[i], d_0[i], d_p1[i], d_p2[i]);
-            let fl_lo = flux(a_lo, d_m2[i], d_m1[i], d_0[i], d_p1[i]);
-            let mut c = (fl_hi - fl_lo) / link(D);
-            // Along e: transport at the edges.
-            {
-                let mut xe = x;
-                xe[e] = xe_hi(e);
-                let w_hi = frame.w(e, xe);
-                xe[e] = xe_lo(e);
-                let w_lo = frame.w(e, xe);
-                let a_hi = 0.5 * (te_pm[i] + te_p[i]) - w_hi;
-                let a_lo = 0.5 * (te_m[i] + te_0[i]) - w_lo;
-                let fl_hi = flux(a_hi, e_m1[i], d_0[i], e_p1[i], e_p2[i]);
-                let fl_lo = flux(a_lo, e_m2[i], e_m1[i], d_0[i], e_p1[i]);
-                c += (fl_hi - fl_lo) / width(e);
+                o[i] -= c;
             }
-            // Along f.
-            {
-                let mut xe = x;
-                xe[f] = xe_hi(f);
-                let w_hi = frame.w(f, xe);
-                xe[f] = xe_lo(f);
-                let w_lo = frame.w(f, xe);
-                let a_hi = 0.5 * (tf_pm[i] + tf_p[i]) - w_hi;
-                let a_lo = 0.5 * (tf_m[i] + tf_0[i]) - w_lo;
-                let fl_hi = flux(a_hi, f_m1[i], d_0[i], f_p1[i], f_p2[i]);
-                let fl_lo = flux(a_lo, f_m2[i], f_m1[i], d_0[i], f_p1[i]);
-                c += (fl_hi - fl_lo) / width(f);
-            }
-            // Ω × u, other components averaged to the face.
-            if ROT {
-                let ue_f = 0.25 * (te_0[i] + te_p[i] + te_m[i] + te_pm[i]);
-                let uf_f = 0.25 * (tf_0[i] + tf_p[i] + tf_m[i] + tf_pm[i]);
-                c += omega[e] * uf_f - omega[f] * ue_f;
-            }
-            o[i] -= c;
+            std::mem::swap(&mut by_lo, &mut by_hi);
         }
+        seg += m;
+    }
+}
+
+/// The high-side flux along `T` of component `D`'s momentum cells at padded indices
+/// `start..start + out.len()` (an x-row run whose first cell has padded indices (ip0, jp, kp)):
+/// transport a = ½(two faces of u_T) − w_T at the face, QUICK value of u_D upwind of it.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn flux_row<const D: usize, const T: usize>(
+    g: &Grid,
+    u: &[Vec<f64>; 3],
+    frame: &Frame,
+    start: usize,
+    ip0: usize,
+    jp: usize,
+    kp: usize,
+    out: &mut [f64],
+) {
+    let m = out.len();
+    let st = g.stride[T] as isize;
+    let sd = g.stride[D] as isize;
+    let ud = &u[D][..];
+    let sl = |v, o| row_slice(v, start, o, m);
+    let (m1, c0, p1, p2) = (sl(ud, -st), sl(ud, 0), sl(ud, st), sl(ud, 2 * st));
+    // Transport: u_D at the cell centres either side along D; u_T at the two faces of the
+    // edge otherwise.
+    let (ta, tb) = if T == D {
+        (sl(ud, 0), sl(ud, sd))
+    } else {
+        (sl(&u[T][..], st - sd), sl(&u[T][..], st))
+    };
+    // Where w_T is taken (the per-face form's points): x_D on the cell's low edge, x_T on
+    // its high edge (T ≠ D), the rest at centres.
+    let coords = |t: usize, pt: usize| -> &[f64] {
+        if t == T && T != D {
+            &g.edge[t][pt + 1..]
+        } else if t == D {
+            &g.edge[t][pt..]
+        } else {
+            &g.centre[t][pt..]
+        }
+    };
+    let xs = &coords(0, ip0)[..m];
+    let (y, z) = (coords(1, jp)[0], coords(2, kp)[0]);
+    for i in 0..m {
+        let w = frame.w(T, [xs[i], y, z]);
+        let a = 0.5 * (ta[i] + tb[i]) - w;
+        out[i] = flux(a, m1[i], c0[i], p1[i], p2[i]);
     }
 }
 
@@ -325,6 +352,25 @@ mod tests {
         }
     }
 
+    /// The baseline-target build of the row loops with segments of `S − 1` faces.
+    fn rows_in<const S: usize>(
+        g: &Grid,
+        u: &[Vec<f64>; 3],
+        d: usize,
+        frame: &Frame,
+        kp: usize,
+        out: &mut [f64],
+    ) {
+        match (d, frame.v[3..6] != [0.0; 3]) {
+            (0, false) => add_rows_in::<0, false, S>(g, u, frame, kp, out),
+            (0, true) => add_rows_in::<0, true, S>(g, u, frame, kp, out),
+            (1, false) => add_rows_in::<1, false, S>(g, u, frame, kp, out),
+            (1, true) => add_rows_in::<1, true, S>(g, u, frame, kp, out),
+            (2, false) => add_rows_in::<2, false, S>(g, u, frame, kp, out),
+            _ => add_rows_in::<2, true, S>(g, u, frame, kp, out),
+        }
+    }
+
     /// Row form = per-face form, bit for bit, for every component, on a stretched grid with
     /// a field that changes sign (both upwind sides and the limiter's branches are taken),
     /// translating and rotating frames.
@@ -379,15 +425,19 @@ mod tests {
                     // The baseline-target build of the row loops too (`add` takes the AVX2
                     // build where the CPU has it).
                     let mut base_row = vec![0.0; plane];
-                    let rot = frame.v[3..6] != [0.0; 3];
-                    match (d, rot) {
-                        (0, false) => add_rows::<0, false>(&g, &u, frame, kp, &mut base_row),
-                        (0, true) => add_rows::<0, true>(&g, &u, frame, kp, &mut base_row),
-                        (1, false) => add_rows::<1, false>(&g, &u, frame, kp, &mut base_row),
-                        (1, true) => add_rows::<1, true>(&g, &u, frame, kp, &mut base_row),
-                        (2, false) => add_rows::<2, false>(&g, &u, frame, kp, &mut base_row),
-                        _ => add_rows::<2, true>(&g, &u, frame, kp, &mut base_row),
+                    rows_in::<SEG>(&g, &u, d, frame, kp, &mut base_row);
+                    for (a, b) in base_row.iter().zip(&face) {
+                        assert_eq!(a.to_bits(), b.to_bits(), "component {d}, plane {kp}");
                     }
+                    // Rows split into segments of 3 faces (and of 1): the buffers carried
+                    // across segment ends.
+                    let mut base_row = vec![0.0; plane];
+                    rows_in::<4>(&g, &u, d, frame, kp, &mut base_row);
+                    for (a, b) in base_row.iter().zip(&face) {
+                        assert_eq!(a.to_bits(), b.to_bits(), "component {d}, plane {kp}");
+                    }
+                    let mut base_row = vec![0.0; plane];
+                    rows_in::<2>(&g, &u, d, frame, kp, &mut base_row);
                     for (a, b) in base_row.iter().zip(&face) {
                         assert_eq!(a.to_bits(), b.to_bits(), "component {d}, plane {kp}");
                     }
