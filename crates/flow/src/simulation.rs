@@ -571,11 +571,24 @@ impl Simulation {
                         continue;
                     }
                     for jp in PAD..hi[1] {
-                        for ip in PAD..hi[0] {
-                            let idx = g.at(ip, jp, kp);
-                            let a = u[d][idx].abs();
+                        let row = g.at(PAD, jp, kp);
+                        let ur = &u[d][row..][..hi[0] - PAD];
+                        // A branch-free scan of the row first (it vectorises); the row is
+                        // searched face by face only when it holds a NaN or beats the best,
+                        // which gives the first face the face-by-face rule picks.
+                        let (mut top, mut nan) = (f64::NEG_INFINITY, false);
+                        for v in ur {
+                            let a = v.abs();
+                            top = if a > top { a } else { top };
+                            nan |= a.is_nan();
+                        }
+                        if !(nan && !best.0.is_nan() || top > best.0) {
+                            continue;
+                        }
+                        for (i, v) in ur.iter().enumerate() {
+                            let a = v.abs();
                             if a.is_nan() && !best.0.is_nan() || a > best.0 {
-                                best = (a, idx * 3 + d);
+                                best = (a, (row + i) * 3 + d);
                             }
                         }
                     }
