@@ -65,6 +65,10 @@ pub(super) type Row<T> = [T; 7];
 #[derive(Clone, Default)]
 pub(super) struct Irregular {
     pub cell: Vec<usize>,
+    /// (i, j) of each cell (k is its plane): the kernels need them for the neighbours and
+    /// the volume, and dividing the index by n_x and n_y per cell cost more than the row
+    /// arithmetic of a whole half-sweep segment.
+    pub ij: Vec<[u32; 2]>,
     pub row64: Vec<Row<f64>>,
     pub row32: Vec<Row<f32>>,
     /// `plane_start[k]..plane_start[k+1]`: the entries of plane k.
@@ -273,7 +277,13 @@ impl Level {
         }
         let inactive = rows.iter().filter(|r| r[6] <= 0.0).count();
         self.active_cells = self.cells() - inactive;
+        // A level whose n_x or n_y exceeds u32 cannot be allocated (n_x n_y n_z cells of f64).
+        let ij = cells
+            .iter()
+            .map(|&c| [(c % n[0]) as u32, ((c / n[0]) % n[1]) as u32])
+            .collect();
         self.irr = Irregular {
+            ij,
             row32: rows.iter().map(|r| r.map(|v| v as f32)).collect(),
             row64: rows,
             cell: cells,

@@ -12,7 +12,7 @@
 //! Pre-smoothing runs red then black, post-smoothing black then red, so the V-cycle is a
 //! symmetric operator (post-smoother = adjoint of the pre-smoother), as CG requires.
 
-use super::level::{Coarsening, Level, Row, Tables, PAR_MIN_CELLS, ROW};
+use super::level::{Coarsening, Irregular, Level, Row, Tables, PAR_MIN_CELLS, ROW};
 use rayon::prelude::*;
 use std::ops::{Add, AddAssign, Div, Mul, Sub};
 
@@ -188,15 +188,20 @@ unsafe fn offdiag_row<T: Real>(
     }
 }
 
-/// Σ off·x_nb of irregular cell c with row `row`.
+/// Σ off·x_nb of irregular cell c = (i, j, k) with row `row`.
 ///
 /// # Safety
 /// As [`offdiag_row`].
 #[inline(always)]
-unsafe fn offdiag_cell<T: Real>(n: [usize; 3], row: &Row<T>, x: *const T, c: usize) -> T {
+unsafe fn offdiag_cell<T: Real>(
+    n: [usize; 3],
+    row: &Row<T>,
+    x: *const T,
+    c: usize,
+    [i, j, k]: [usize; 3],
+) -> T {
     let [nx, ny, nz] = n;
     let plane = nx * ny;
-    let (i, j, k) = (c % nx, (c / nx) % ny, c / plane);
     let nb = |ok: bool, o: usize, up: bool| {
         if !ok {
             c
@@ -214,16 +219,21 @@ unsafe fn offdiag_cell<T: Real>(n: [usize; 3], row: &Row<T>, x: *const T, c: usi
         + row[5] * *x.add(nb(k + 1 < nz, plane, true))
 }
 
-/// 1/V of cell c, with the rounding the row kernels use.
+/// (i, j, k) of irregular entry q, which lies in plane k.
 #[inline(always)]
-fn inv_volume<T: Real>(t: &Tables<T>, n: [usize; 3], c: usize) -> T {
-    let (i, j, k) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
+fn irr_ijk(irr: &Irregular, q: usize, k: usize) -> [usize; 3] {
+    let [i, j] = irr.ij[q];
+    [i as usize, j as usize, k]
+}
+
+/// 1/V of cell (i, j, k), with the rounding the row kernels use.
+#[inline(always)]
+fn inv_volume<T: Real>(t: &Tables<T>, [i, j, k]: [usize; 3]) -> T {
     t.inv_width[0][i] * (t.inv_width[1][j] * t.inv_width[2][k])
 }
 
 #[inline(always)]
-fn volume<T: Real>(t: &Tables<T>, n: [usize; 3], c: usize) -> T {
-    let (i, j, k) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
+fn volume<T: Real>(t: &Tables<T>, [i, j, k]: [usize; 3]) -> T {
     t.width[0][i] * (t.width[1][j] * t.width[2][k])
 }
 
@@ -351,18 +361,18 @@ unsafe fn half_sweep_plane(
     }
     for q in irr.plane_start[k]..irr.plane_start[k + 1] {
         let c = irr.cell[q];
-        let (i, j) = (c % nx, (c / nx) % ny);
-        if (i + j + k) & 1 != colour {
+        let ijk = irr_ijk(irr, q, k);
+        if (ijk[0] + ijk[1] + k) & 1 != colour {
             continue;
         }
         let row = &irr.row32[q];
         let s = if zero_start {
             0.0
         } else {
-            offdiag_cell(n, row, x, c)
+            offdiag_cell(n, row, x, c, ijk)
         };
         *x.add(c) = if row[6] > 0.0 {
-            (b[c] * inv_volume(t, n, c) + s) / row[6]
+            (b[c] * inv_volume(t, ijk) + s) / row[6]
         } else {
             0.0
         };
@@ -481,9 +491,10 @@ fn residual_restrict_plane(
                     let c = irr.cell[q];
                     let row = &irr.row32[q];
                     // SAFETY: as above.
-                    let o = unsafe { offdiag_cell(n, row, x.as_ptr(), c) };
+                    let ijk = irr_ijk(irr, q, k);
+                    let o = unsafe { offdiag_cell(n, row, x.as_ptr(), c, ijk) };
                     s[c - r.c0 - i0] = if row[6] > 0.0 {
-                        b[c] - volume(t, n, c) * (row[6] * x[c] - o)
+                        b[c] - volume(t, ijk) * (row[6] * x[c] - o)
                     } else {
                         0.0
                     };
@@ -562,8 +573,9 @@ fn apply_plane_body<T: Real>(level: &Level, x: &[T], k: usize, out: &mut [T]) ->
         let c = irr.cell[q];
         let row = T::row(level, q);
         // SAFETY: as above.
-        let o = unsafe { offdiag_cell(n, row, x.as_ptr(), c) };
-        out[c - base] = volume(t, n, c) * (row[6] * x[c] - o);
+        let ijk = irr_ijk(irr, q, k);
+        let o = unsafe { offdiag_cell(n, row, x.as_ptr(), c, ijk) };
+        out[c - base] = volume(t, ijk) * (row[6] * x[c] - o);
     }
     let xx = &x[base..base + nx * ny];
     let mut acc = T::default();
