@@ -386,24 +386,24 @@ pub(crate) fn predict(
         work.wall_load = wm.add_source(profiles, &mut work.rhs, setup.rho, c_new, c_old);
     }
     for d in 0..3 {
-        let end = g.face_end(d);
-        let (u, rhs, prev) = (&state.u[d], &work.rhs[d], &state.rhs_prev[d]);
-        par::for_planes(&mut work.ustar[d], plane, PAD..end[2], |kp, out| {
-            let base = kp * plane;
-            // A row loop, not `Grid::face_points`: the step's bulk loops keep their hand-written
-            // rows (the point iterator cost ~2 % of the step's instructions here).
-            for jp in PAD..end[1] {
-                for ip in PAD..end[0] {
-                    let idx = g.at(ip, jp, kp);
-                    let pd = [ip, jp, kp][d];
-                    out[idx - base] = if g.on_symmetry_face(d, pd) {
-                        0.0
-                    } else {
-                        u[idx] + dt * (c_new * rhs[idx] - c_old * prev[idx])
-                    };
-                }
-            }
-        });
+        let ab2 = Ab2 {
+            u: &state.u[d],
+            rhs: &work.rhs[d],
+            prev: &state.rhs_prev[d],
+            dt,
+            c_new,
+            c_old,
+        };
+        par::for_planes(
+            &mut work.ustar[d],
+            plane,
+            PAD..g.face_end(d)[2],
+            |kp, out| match d {
+                0 => ustar_plane::<0>(g, &ab2, kp, out),
+                1 => ustar_plane::<1>(g, &ab2, kp, out),
+                _ => ustar_plane::<2>(g, &ab2, kp, out),
+            },
+        );
     }
     // Point-implicit wall term: u*_f ← (u*_f + Δt Σ c_l u_wall) / (1 + Δt Σ c_l).
     let links = if setup.no_slip {
@@ -429,6 +429,77 @@ pub(crate) fn predict(
     std::mem::swap(&mut work.rhs, &mut state.rhs_prev);
 }
 
+/// What the AB2 update of one component reads: u^n, R^n, R^{n−1} (padded layout) and
+/// u* = u^n + Δt (c_new R^n − c_old R^{n−1}).
+struct Ab2<'a> {
+    u: &'a [f64],
+    rhs: &'a [f64],
+    prev: &'a [f64],
+    dt: f64,
+    c_new: f64,
+    c_old: f64,
+}
+
+/// [`ustar_rows`], compiled for AVX2 where the CPU has it (the same IEEE operations on 4
+/// lanes, no FMA: the same bits).
+fn ustar_plane<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        unsafe { ustar_rows_avx2::<D>(g, ab2, kp, out) };
+        return;
+    }
+    ustar_rows::<D>(g, ab2, kp, out);
+}
+
+/// [`ustar_rows`] with AVX2 enabled.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn ustar_rows_avx2<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &mut [f64]) {
+    ustar_rows::<D>(g, ab2, kp, out);
+}
+
+/// u* on the D-faces of padded plane `kp` (`out`: that plane), row by row (x-rows): u^n,
+/// R^n and R^{n−1} as slices of the row's length, so the loop has no index arithmetic and
+/// no branch and vectorises (the per-face form with a mirror test per face cost about 80 of
+/// the step's 3 097 instructions per cell, issue 11). A mirror-plane face is 0: a whole row
+/// for D = 1, 2, the end faces of every row for D = 0 (set after the row).
+#[inline(always)]
+fn ustar_rows<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &mut [f64]) {
+    let end = g.face_end(D);
+    let n = end[0] - PAD;
+    let base = kp * g.stride[2];
+    let (dt, c_new, c_old) = (ab2.dt, ab2.c_new, ab2.c_old);
+    let sym = |pd: usize| g.on_symmetry_face(D, pd);
+    for jp in PAD..end[1] {
+        let row = g.at(PAD, jp, kp);
+        let o = &mut out[row - base..][..n];
+        if D != 0 && sym(if D == 1 { jp } else { kp }) {
+            o.fill(0.0);
+            continue;
+        }
+        let (u, rhs, prev) = (
+            &ab2.u[row..][..n],
+            &ab2.rhs[row..][..n],
+            &ab2.prev[row..][..n],
+        );
+        for i in 0..n {
+            o[i] = u[i] + dt * (c_new * rhs[i] - c_old * prev[i]);
+        }
+        if D == 0 {
+            if sym(PAD) {
+                o[0] = 0.0;
+            }
+            if sym(end[0] - 1) {
+                o[n - 1] = 0.0;
+            }
+        }
+    }
+}
+
 /// The viscosity the eddy form of `diffusion::add` gives the stencil link `l` (the factor of
 /// (u_nb − u_f)·S/V/dist in its τ terms): 2(ν + ν_t) of the cell between the two nodes for a
 /// link along the component (τ_dd), the mean of the four cells around the edge between them
@@ -450,6 +521,92 @@ fn eddy_link_viscosity(g: &Grid, nu: f64, nt: &[f64], l: &crate::mask::WallLink)
 mod tests {
     use super::*;
     use crate::mask::WallLink;
+
+    /// The per-face u* update the row loops replaced (a mirror test per face): the
+    /// reference they must reproduce.
+    fn ustar_per_face(g: &Grid, d: usize, ab2: &Ab2, ustar: &mut [f64]) {
+        for ([ip, jp, kp], idx) in g.face_points(d) {
+            let pd = [ip, jp, kp][d];
+            ustar[idx] = if g.on_symmetry_face(d, pd) {
+                0.0
+            } else {
+                ab2.u[idx] + ab2.dt * (ab2.c_new * ab2.rhs[idx] - ab2.c_old * ab2.prev[idx])
+            };
+        }
+    }
+
+    /// The row form of u* = the per-face form, bit for bit, in the dispatched (AVX2 where
+    /// present) and the baseline-target builds, with and without mirror planes
+    /// (`body_cases`: a mirror face at either end of each axis), for random fields and for
+    /// signed zeros alone, AB2 with a changed step and Euler.
+    #[test]
+    fn ustar_rows_are_bit_identical_to_per_face_form() {
+        use crate::test_support::{body_cases, random_field};
+        let zeros = |v: Vec<f64>| -> Vec<f64> {
+            v.iter()
+                .map(|x| if *x < 0.0 { -0.0 } else { 0.0 })
+                .collect()
+        };
+        for (g, _) in body_cases() {
+            let plane = g.stride[2];
+            for signed_zeros in [false, true] {
+                let field = |seed| {
+                    let v = random_field(g.len, seed);
+                    if signed_zeros {
+                        zeros(v)
+                    } else {
+                        v
+                    }
+                };
+                let (u, rhs, prev) = (field(1), field(2), field(3));
+                // AB2 after a step 1.3 times as long (r = 1/1.3), and Euler.
+                let r = 1.0 / 1.3;
+                for (c_new, c_old) in [(1.0 + 0.5 * r, 0.5 * r), (1.0, 0.0)] {
+                    let ab2 = Ab2 {
+                        u: &u,
+                        rhs: &rhs,
+                        prev: &prev,
+                        dt: 2.1e-3,
+                        c_new,
+                        c_old,
+                    };
+                    for d in 0..3 {
+                        // NaN where a loop should write: a face it missed shows.
+                        let mut want = vec![f64::NAN; g.len];
+                        ustar_per_face(&g, d, &ab2, &mut want);
+                        let (mut got, mut base) = (vec![f64::NAN; g.len], vec![f64::NAN; g.len]);
+                        let planes = PAD..g.face_end(d)[2];
+                        for (kp, (o, b)) in got
+                            .chunks_exact_mut(plane)
+                            .zip(base.chunks_exact_mut(plane))
+                            .enumerate()
+                            .filter(|(kp, _)| planes.contains(kp))
+                        {
+                            match d {
+                                0 => (
+                                    ustar_plane::<0>(&g, &ab2, kp, o),
+                                    ustar_rows::<0>(&g, &ab2, kp, b),
+                                ),
+                                1 => (
+                                    ustar_plane::<1>(&g, &ab2, kp, o),
+                                    ustar_rows::<1>(&g, &ab2, kp, b),
+                                ),
+                                _ => (
+                                    ustar_plane::<2>(&g, &ab2, kp, o),
+                                    ustar_rows::<2>(&g, &ab2, kp, b),
+                                ),
+                            };
+                        }
+                        for (i, w) in want.iter().enumerate() {
+                            let what = format!("component {d}, index {i}");
+                            assert_eq!(got[i].to_bits(), w.to_bits(), "{what}");
+                            assert_eq!(base[i].to_bits(), w.to_bits(), "baseline build, {what}");
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     /// `eddy_link_viscosity` is the exact coefficient of the link in the eddy form: moving the
     /// far node of a link by δ moves `diffusion::add` at the face by ν_l δ/(S-to-V · dist)

@@ -14,30 +14,37 @@ pub(crate) fn stretched_edges(n: usize, x0: f64, r: f64) -> Vec<f64> {
     e
 }
 
-/// A stretched grid with a sphere (radius 0.2 at the origin, no-slip mask) and, with
-/// `mirrors`, symmetry planes at x = 0 (low side, through the body), at the high end of y
-/// and at z = 0 (low side, through the body); without, far field on every side. Between
-/// them the two cover every end case of the face loops: a mirror face at either end of an
-/// axis, a far-field face with no cell below or above, wet, cut and dry faces.
-pub(crate) fn body_case(mirrors: bool) -> (crate::grid::Grid, crate::mask::Mask) {
+/// Stretched grids with a sphere (radius 0.2 at the origin, no-slip mask: wet, cut and dry
+/// faces): far field on every side; mirror planes at the low ends of x and z (through the
+/// body, at 0) and the high end of y; and the other way round. Between them they hold every
+/// end case of the face loops: a mirror face at either end of each axis, a far-field face
+/// with no cell below or above.
+pub(crate) fn body_cases() -> Vec<(crate::grid::Grid, crate::mask::Mask)> {
     use crate::grid::{Grid, Side};
     let (far, sym) = (Side::FarField, Side::Symmetry);
-    let (side, x0) = if mirrors {
-        ([[sym, far], [far, sym], [sym, far]], 0.0)
-    } else {
-        ([[far; 2]; 3], -0.4)
-    };
-    let g = Grid::from_edges(
-        [
-            stretched_edges(9, x0, 1.08),
-            stretched_edges(8, -0.4, 1.1),
-            stretched_edges(7, x0, 1.05),
-        ],
-        side,
-    );
+    let sides = [
+        [[far; 2]; 3],
+        [[sym, far], [far, sym], [sym, far]],
+        [[far, sym], [sym, far], [far, sym]],
+    ];
     let body = crate::Shape::Sphere { radius: 0.2 };
-    let mask = crate::mask::Mask::new(&g, &body, [0.0; 3], true).expect("test mask");
-    (g, mask)
+    sides
+        .into_iter()
+        .map(|side| {
+            // A low-side mirror plane through the body's centre, else room below it.
+            let x0 = |d: usize| if side[d][0] == sym { 0.0 } else { -0.4 };
+            let g = Grid::from_edges(
+                [
+                    stretched_edges(9, x0(0), 1.08),
+                    stretched_edges(8, x0(1), 1.1),
+                    stretched_edges(7, x0(2), 1.05),
+                ],
+                side,
+            );
+            let mask = crate::mask::Mask::new(&g, &body, [0.0; 3], true).expect("test mask");
+            (g, mask)
+        })
+        .collect()
 }
 
 /// `len` pseudo-random values in [−0.5, 0.5) from `seed`, every 7th an exact −0.0 or +0.0
