@@ -74,8 +74,12 @@ fn divergence_rows<'a>(
         let wy = g.width[1][jp];
         let row = g.at(PAD, jp, kp);
         // β and u at the low (offset 0) and high (offset s_d) d-face of each cell of the row.
-        let lo = |a: &'a [Vec<f64>; 3]| [0, 1, 2].map(|d| span(&a[d], row, nx));
-        let hi = |a: &'a [Vec<f64>; 3]| [0, 1, 2].map(|d| span(&a[d], row + s[d], nx));
+        // (Arrays written out: `[0, 1, 2].map` stayed a call per row.)
+        let at = |a: &'a [Vec<f64>; 3], d: usize, hi: bool| {
+            span(&a[d], row + usize::from(hi) * s[d], nx)
+        };
+        let lo = |a| [at(a, 0, false), at(a, 1, false), at(a, 2, false)];
+        let hi = |a| [at(a, 0, true), at(a, 1, true), at(a, 2, true)];
         let (b_lo, b_hi, v_lo, v_hi) = (lo(&mask.beta), hi(&mask.beta), lo(u), hi(u));
         for i in 0..nx {
             // area_d = w_{d+1} w_{d+2} (indices mod 3), as the per-face form multiplies them.
@@ -259,7 +263,7 @@ fn corrected(us: f64, beta: f64, inv_dist: f64, p_c: f64, p_lo: f64, dt_over_rho
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_support::{body_case, random_field};
+    use crate::test_support::{body_cases, random_field};
 
     /// The per-cell divergence the row loops replaced: the reference they must reproduce.
     fn divergence_per_face(g: &Grid, mask: &Mask, u: &[Vec<f64>; 3], scale: f64) -> Vec<f64> {
@@ -331,7 +335,7 @@ mod tests {
 
     /// Row forms = per-face forms, bit for bit, in the dispatched (AVX2 where present) and
     /// the baseline-target builds, on stretched grids with a cut body, with and without
-    /// mirror planes (every end case of the rows: `body_case`), for random fields and for
+    /// mirror planes (every end case of the rows: `body_cases`), for random fields and for
     /// signed zeros alone (every sum then hangs on its start value and its order).
     #[test]
     fn row_forms_are_bit_identical_to_per_face_forms() {
@@ -340,8 +344,7 @@ mod tests {
                 .map(|x| if *x < 0.0 { -0.0 } else { 0.0 })
                 .collect()
         };
-        for mirrors in [false, true] {
-            let (g, mask) = body_case(mirrors);
+        for (g, mask) in body_cases() {
             assert!(mask.cut_cells > 0 && mask.beta[0].iter().any(|&b| b == 0.0));
             let u: [Vec<f64>; 3] = std::array::from_fn(|d| random_field(g.len, 11 + d as u64));
             let p = random_field(g.cells(), 7);
