@@ -356,11 +356,10 @@ pub(crate) fn predict(
         None => (1.0, 0.0),
     };
     for d in 0..3 {
-        let hi = PAD + g.n[2] + usize::from(d == 2);
         let u = &state.u;
         let nu = setup.nu;
-        par::for_planes(&mut work.rhs[d], plane, PAD..hi, |kp, out| {
-            out.iter_mut().for_each(|x| *x = 0.0);
+        par::for_planes(&mut work.rhs[d], plane, PAD..g.face_end(d)[2], |kp, out| {
+            zero_face_rows(g, d, kp, out);
             convection::add(g, u, d, frame, kp, out);
             if nu > 0.0 || nu_t.is_some() {
                 diffusion::add(g, u, d, nu, nu_t, kp, out);
@@ -427,6 +426,23 @@ pub(crate) fn predict(
         *us = (*us + dt * num) / (1.0 + dt * den);
     }
     std::mem::swap(&mut work.rhs, &mut state.rhs_prev);
+}
+
+/// Zero the d-faces of padded plane `kp` (`out`: that plane of R), row by row: the entries
+/// the convection and diffusion rows then add to. R's ghost entries are never written (the
+/// kernels, the wall links and the wall model write faces only), so they keep the zeros
+/// they were allocated with (`State::new`, `Workspace::new`, a checkpoint's R^{n−1}) and
+/// need no clearing, as the planes outside the face range never had. Row by row the
+/// clearing skips the ghost rows and columns (13 % of the plane on the bench grid) and is
+/// plain vector stores; the whole plane went to one `rep stosb`, which callgrind counts
+/// per byte (28 of the step's 3 097 instructions per cell, 2 now, issue 11).
+fn zero_face_rows(g: &Grid, d: usize, kp: usize, out: &mut [f64]) {
+    let end = g.face_end(d);
+    let base = kp * g.stride[2];
+    for jp in PAD..end[1] {
+        let row = g.at(PAD, jp, kp) - base;
+        out[row..][..end[0] - PAD].fill(0.0);
+    }
 }
 
 /// What the AB2 update of one component reads: u^n, R^n, R^{n−1} (padded layout) and

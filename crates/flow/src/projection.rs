@@ -56,14 +56,7 @@ unsafe fn divergence_rows_avx2(
 /// row constants, so the loop has no index arithmetic and no bounds checks and vectorises.
 /// The sum runs d = 0, 1, 2 from 0.0, as the per-face form's.
 #[inline(always)]
-fn divergence_rows<'a>(
-    g: &Grid,
-    mask: &'a Mask,
-    u: &'a [Vec<f64>; 3],
-    scale: f64,
-    k: usize,
-    o: &mut [f64],
-) {
+fn divergence_rows(g: &Grid, mask: &Mask, u: &[Vec<f64>; 3], scale: f64, k: usize, o: &mut [f64]) {
     let nx = g.n[0];
     let s = g.stride;
     let kp = k + PAD;
@@ -74,13 +67,9 @@ fn divergence_rows<'a>(
         let wy = g.width[1][jp];
         let row = g.at(PAD, jp, kp);
         // β and u at the low (offset 0) and high (offset s_d) d-face of each cell of the row.
-        // (Arrays written out: `[0, 1, 2].map` stayed a call per row.)
-        let at = |a: &'a [Vec<f64>; 3], d: usize, hi: bool| {
-            span(&a[d], row + usize::from(hi) * s[d], nx)
-        };
-        let lo = |a| [at(a, 0, false), at(a, 1, false), at(a, 2, false)];
-        let hi = |a| [at(a, 0, true), at(a, 1, true), at(a, 2, true)];
-        let (b_lo, b_hi, v_lo, v_hi) = (lo(&mask.beta), hi(&mask.beta), lo(u), hi(u));
+        let (lo, hi) = ([row; 3], [row + s[0], row + s[1], row + s[2]]);
+        let (b_lo, b_hi) = (spans(&mask.beta, lo, nx), spans(&mask.beta, hi, nx));
+        let (v_lo, v_hi) = (spans(u, lo, nx), spans(u, hi, nx));
         for i in 0..nx {
             // area_d = w_{d+1} w_{d+2} (indices mod 3), as the per-face form multiplies them.
             let area = [wy * wz, wz * wx[i], wx[i] * wy];
@@ -238,6 +227,16 @@ fn correct_rows<const D: usize>(
 #[inline(always)]
 fn span(v: &[f64], start: usize, n: usize) -> &[f64] {
     &v[start..][..n]
+}
+
+/// [`span`] of each component's array (written out: `[0, 1, 2].map` stayed a call per row).
+#[inline(always)]
+fn spans(a: &[Vec<f64>; 3], start: [usize; 3], n: usize) -> [&[f64]; 3] {
+    [
+        span(&a[0], start[0], n),
+        span(&a[1], start[1], n),
+        span(&a[2], start[2], n),
+    ]
 }
 
 /// o[i] = value(i) along a row (one loop per form of the pressure pair, each vectorised).

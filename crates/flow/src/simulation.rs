@@ -891,6 +891,69 @@ mod tests {
     use super::*;
     use crate::grid::Side;
 
+    /// R's entries off the faces (ghost rows, columns and planes) are never written by a
+    /// step: `flow::predict` zeroes only the face rows before the kernels add to them and
+    /// relies on this. Checked after steps of a coarse quarter-domain sphere under no-slip,
+    /// the wall model with Smagorinsky (the eddy form of diffusion) and Spalart–Allmaras with
+    /// the wall model: every off-face entry of R^n and R^{n−1} still the +0.0 it was
+    /// allocated with.
+    #[test]
+    fn the_step_writes_no_ghost_entry_of_r() {
+        use crate::{Fluid, GridSpec, Shape, Turbulence, Wall, WallLayer};
+        let cases = [
+            (Turbulence::Laminar, Wall::NoSlip),
+            (
+                Turbulence::Smagorinsky { cs: 0.17 },
+                Wall::Model(WallLayer::MixingLength),
+            ),
+            (
+                Turbulence::SpalartAllmaras,
+                Wall::Model(WallLayer::MixingLength),
+            ),
+        ];
+        for (turbulence, wall) in cases {
+            let (r, h) = (0.5, 0.25);
+            let cfg = FlowConfig {
+                grid: GridSpec {
+                    h,
+                    uniform_half_size: [r + 2.0 * h; 3],
+                    far_field: 4.0 * r,
+                    stretch: 1.1,
+                    symmetry: [false, true, true],
+                },
+                fluid: Fluid {
+                    rho: 1000.0,
+                    nu: 1e-4,
+                },
+                body: Shape::Sphere { radius: r },
+                pivot: [0.0; 3],
+                turbulence: turbulence.clone(),
+                wall,
+            };
+            let mut sim = Simulation::new(cfg).expect("case");
+            let v = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+            sim.set_body_state([0.0; 6], v);
+            for _ in 0..3 {
+                sim.step_prescribed(0.05, v).expect("step");
+            }
+            let g = &sim.setup.grid;
+            for d in 0..3 {
+                let mut on_face = vec![false; g.len];
+                g.face_points(d).for_each(|(_, idx)| on_face[idx] = true);
+                for r in [&sim.state.rhs_prev[d], &sim.work.rhs[d]] {
+                    assert!(r.iter().any(|x| *x != 0.0), "{turbulence:?}: R is all zero");
+                    for (idx, x) in r.iter().enumerate() {
+                        assert!(
+                            on_face[idx] || x.to_bits() == 0,
+                            "{turbulence:?}, {wall:?}: R_{d} = {x} at ghost {:?}",
+                            g.position(idx)
+                        );
+                    }
+                }
+            }
+        }
+    }
+
     /// The face-by-face scan the row reduction replaced.
     fn plane_max_rate_per_face(
         g: &Grid,
