@@ -480,8 +480,8 @@ unsafe fn ustar_rows_avx2<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &
 
 /// u* on the D-faces of padded plane `kp` (`out`: that plane), row by row (x-rows): u^n,
 /// R^n and R^{n−1} as slices of the row's length, so the loop has no index arithmetic and
-/// no branch and vectorises (the per-face form with a mirror test per face cost about 80 of
-/// the step's 3 097 instructions per cell, issue 11). A mirror-plane face is 0: a whole row
+/// no branch and vectorises (9 instructions per cell under callgrind; see projection.rs
+/// for the per-face forms' cost). A mirror-plane face is 0: a whole row
 /// for D = 1, 2, the end faces of every row for D = 0 (set after the row).
 #[inline(always)]
 fn ustar_rows<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &mut [f64]) {

@@ -10,8 +10,9 @@
 //!
 //! Both bulk loops run row by row (x-rows, contiguous in the padded and in the Poisson
 //! layout): every neighbour is a slice of the row's length and the per-face branches are
-//! selects, so the compiler vectorises them (the per-face forms they replaced cost about
-//! 340 of the step's 3 097 instructions per cell, issue 11). They form the same IEEE
+//! selects, so the compiler vectorises them (under callgrind the per-face forms of these two
+//! and of predict's u* cost 641 of the step's 3 097 instructions per cell, the row forms
+//! 34; profile_step, issue 11). They form the same IEEE
 //! operations in the same order as the per-face forms (kept in the tests as the reference),
 //! so the result is the same to the bit; compiled for AVX2 where the CPU has it (no FMA:
 //! the same bits on 2 lanes or 4).
@@ -344,7 +345,9 @@ mod tests {
                 .collect()
         };
         for (g, mask) in body_cases() {
-            assert!(mask.cut_cells > 0 && mask.beta[0].iter().any(|&b| b == 0.0));
+            // Dry and cut faces both present (the select's two sides).
+            let b = &mask.beta[0];
+            assert!(b.contains(&0.0) && b.iter().any(|&b| b > 0.0 && b < 1.0));
             let u: [Vec<f64>; 3] = std::array::from_fn(|d| random_field(g.len, 11 + d as u64));
             let p = random_field(g.cells(), 7);
             check_rows(&g, &mask, &u, &p);
