@@ -481,8 +481,8 @@ unsafe fn ustar_rows_avx2<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &
 /// u* on the D-faces of padded plane `kp` (`out`: that plane), row by row (x-rows): u^n,
 /// R^n and R^{n−1} as slices of the row's length, so the loop has no index arithmetic and
 /// no branch and vectorises (9 instructions per cell under callgrind; see projection.rs
-/// for the per-face forms' cost). A mirror-plane face is 0: a whole row
-/// for D = 1, 2, the end faces of every row for D = 0 (set after the row).
+/// for the per-face forms' cost). A mirror-plane face is 0: a whole row for D = 1, 2, the
+/// end faces of every row for D = 0 (set after the row).
 #[inline(always)]
 fn ustar_rows<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &mut [f64]) {
     let end = g.face_end(D);
@@ -551,6 +551,13 @@ mod tests {
         }
     }
 
+    /// Plane `kp` of u* by the dispatched build (AVX2 where present) into `o` and by the
+    /// baseline-target build into `b`.
+    fn both_builds<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, o: &mut [f64], b: &mut [f64]) {
+        ustar_plane::<D>(g, ab2, kp, o);
+        ustar_rows::<D>(g, ab2, kp, b);
+    }
+
     /// The row form of u* = the per-face form, bit for bit, in the dispatched (AVX2 where
     /// present) and the baseline-target builds, with and without mirror planes
     /// (`body_cases`: a mirror face at either end of each axis), for random fields and for
@@ -599,19 +606,10 @@ mod tests {
                             .filter(|(kp, _)| planes.contains(kp))
                         {
                             match d {
-                                0 => (
-                                    ustar_plane::<0>(&g, &ab2, kp, o),
-                                    ustar_rows::<0>(&g, &ab2, kp, b),
-                                ),
-                                1 => (
-                                    ustar_plane::<1>(&g, &ab2, kp, o),
-                                    ustar_rows::<1>(&g, &ab2, kp, b),
-                                ),
-                                _ => (
-                                    ustar_plane::<2>(&g, &ab2, kp, o),
-                                    ustar_rows::<2>(&g, &ab2, kp, b),
-                                ),
-                            };
+                                0 => both_builds::<0>(&g, &ab2, kp, o, b),
+                                1 => both_builds::<1>(&g, &ab2, kp, o, b),
+                                _ => both_builds::<2>(&g, &ab2, kp, o, b),
+                            }
                         }
                         for (i, w) in want.iter().enumerate() {
                             let what = format!("component {d}, index {i}");
