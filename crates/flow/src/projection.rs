@@ -11,11 +11,10 @@
 //! Both bulk loops run row by row (x-rows, contiguous in the padded and in the Poisson
 //! layout): every neighbour is a slice of the row's length and the per-face branches are
 //! selects, so the compiler vectorises them (under callgrind the per-face forms of these two
-//! and of predict's u* cost 641 of the step's 3 097 instructions per cell, the row forms
-//! 34; profile_step, issue 11). They form the same IEEE
-//! operations in the same order as the per-face forms (kept in the tests as the reference),
-//! so the result is the same to the bit; compiled for AVX2 where the CPU has it (no FMA:
-//! the same bits on 2 lanes or 4).
+//! and of predict's u* cost 641 of the step's 3 097 instructions per cell, the row forms 34;
+//! profile_step, issue 11). They form the same IEEE operations in the same order as the
+//! per-face forms (kept in the tests as the reference), so the result is the same to the
+//! bit; compiled for AVX2 where the CPU has it (no FMA: the same bits on 2 lanes or 4).
 
 use crate::grid::{Grid, PAD};
 use crate::mask::Mask;
