@@ -119,6 +119,12 @@ tow-suboff:
 drift-suboff betas="0,6,12":
     cargo run --release -q -p hydrodb -- drift configs/tow/suboff.ron --beta {{betas}} --reference -0.005948,-0.012795 --out out/tow/suboff-drift
 
+# The drift curve 0–18° on the 64-cells-per-length grid, plotted against Roddy's linear
+# derivatives and the OpenFOAM peer's points (docs/towing.md; about 15 min on 2 cores).
+drift-suboff-curve:
+    cargo run --release -q -p hydrodb -- drift configs/tow/suboff-64.ron --beta 0,3,6,9,12,15,18 --reference -0.005948,-0.012795 --out out/tow/suboff-drift-64
+    cargo run --release -q -p hydrodb -- collect out/tow/suboff-drift-64/beta_0 out/tow/suboff-drift-64/beta_3 out/tow/suboff-drift-64/beta_6 out/tow/suboff-drift-64/beta_9 out/tow/suboff-drift-64/beta_12 out/tow/suboff-drift-64/beta_15 out/tow/suboff-drift-64/beta_18 --out out/tow/suboff-drift-64 --title "SUBOFF bare hull, 64 cells/L" --reference -0.005948,-0.012795 --peer validation/openfoam/suboff/results/peer_hydrodb_axes.csv --peer-label "OpenFOAM simpleFoam SA"
+
 # A real single-node Slurm (installs slurm-wlm and munge if needed; root, no systemd): the
 # tiny offset-sphere matrix as a job array, compared bit for bit with the local run; the
 # daemons it starts are stopped by pid at the end (docs/addmass.md "Campaigns on Slurm").
