@@ -6,7 +6,7 @@
 //! the cell centres, τ_de at the cell edges, ν at an edge is the mean of its four cells.
 //! The no-slip wall correction (wall links) is applied in flow.rs.
 
-use crate::grid::{Grid, PAD};
+use crate::grid::{along_row, Grid, PAD};
 
 /// out[plane] += ∇·(ν_eff (∇u_d + [ν_t ≠ 0]·∂_d u)) for component d, padded plane kp.
 /// `nu_t` (padded cells) is `None` for laminar flow.
@@ -19,15 +19,14 @@ pub fn add(
     kp: usize,
     out: &mut [f64],
 ) {
-    if nu_t.is_none() {
-        match d {
-            0 => laminar::<0>(g, &u[0], nu, kp, out),
-            1 => laminar::<1>(g, &u[1], nu, kp, out),
-            _ => laminar::<2>(g, &u[2], nu, kp, out),
-        }
-        return;
+    match (nu_t, d) {
+        (None, 0) => laminar::<0>(g, &u[0], nu, kp, out),
+        (None, 1) => laminar::<1>(g, &u[1], nu, kp, out),
+        (None, _) => laminar::<2>(g, &u[2], nu, kp, out),
+        (Some(nt), 0) => eddy::<0>(g, u, nu, nt, kp, out),
+        (Some(nt), 1) => eddy::<1>(g, u, nu, nt, kp, out),
+        (Some(nt), _) => eddy::<2>(g, u, nu, nt, kp, out),
     }
-    per_face(g, u, d, nu, nu_t, kp, out);
 }
 
 /// Laminar [`add`] for component `D`: compiled for AVX2 where the CPU has it (the same IEEE
@@ -119,66 +118,143 @@ fn laminar_rows<const D: usize>(g: &Grid, ud: &[f64], nu: f64, kp: usize, out: &
     }
 }
 
-/// [`add`] face by face (the eddy-viscosity form; the laminar form as the reference of the
-/// row loops' test).
-fn per_face(
+/// Eddy-viscosity [`add`] for component `D`: compiled for AVX2 where the CPU has it (the
+/// same IEEE operations on 4 lanes, no FMA: the same bits), else for the baseline target.
+fn eddy<const D: usize>(
     g: &Grid,
     u: &[Vec<f64>; 3],
-    d: usize,
     nu: f64,
-    nu_t: Option<&[f64]>,
+    nt: &[f64],
     kp: usize,
     out: &mut [f64],
 ) {
-    let e = (d + 1) % 3;
-    let f = (d + 2) % 3;
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        unsafe { eddy_rows_avx2::<D>(g, u, nu, nt, kp, out) };
+        return;
+    }
+    eddy_rows::<D>(g, u, nu, nt, kp, out);
+}
+
+/// [`eddy_rows`] with AVX2 enabled.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn eddy_rows_avx2<const D: usize>(
+    g: &Grid,
+    u: &[Vec<f64>; 3],
+    nu: f64,
+    nt: &[f64],
+    kp: usize,
+    out: &mut [f64],
+) {
+    eddy_rows::<D>(g, u, nu, nt, kp, out);
+}
+
+/// ∇·(ν_eff (∇u_D + ∂_D u)) row by row (x-rows), ν_eff = ν + ν_t: τ_DD at the two cell
+/// centres either side of the face, τ_Dt at the four D-t edges ([`Edges`]).
+///
+/// Row-wise so that it vectorises (the per-face form reads every operand through index
+/// arithmetic and does not): the stencil neighbours are slices of the row's length (no bounds
+/// checks, no branches), the metric comes from the 1-D tables (only x varies along a row).
+/// The operations and their order per value are those of the per-face form, so the result is
+/// bit-identical to it (unit test).
+#[inline(always)]
+fn eddy_rows<const D: usize>(
+    g: &Grid,
+    u: &[Vec<f64>; 3],
+    nu: f64,
+    nt: &[f64],
+    kp: usize,
+    out: &mut [f64],
+) {
     let s = g.stride;
-    let (sd, se, sf) = (s[d] as isize, s[e] as isize, s[f] as isize);
-    let ud = &u[d];
     let base = kp * s[2];
-    let mut hi = [PAD + g.n[0], PAD + g.n[1], PAD + g.n[2]];
-    hi[d] += 1;
-    for jp in PAD..hi[1] {
-        for ip in PAD..hi[0] {
-            let p = [ip, jp, kp];
-            let idx = g.at(ip, jp, kp) as isize;
-            let at = |o: isize| ud[(idx + o) as usize];
-            let u0 = at(0);
-            let wd_hi = g.width[d][p[d]];
-            let wd_lo = g.width[d][p[d] - 1];
-            let ld = g.link[d][p[d]];
-            let acc = match nu_t {
-                None => {
-                    let mut acc = ((at(sd) - u0) / wd_hi - (u0 - at(-sd)) / wd_lo) / ld;
-                    for (t, st) in [(e, se), (f, sf)] {
-                        acc += ((at(st) - u0) / g.link[t][p[t] + 1]
-                            - (u0 - at(-st)) / g.link[t][p[t]])
-                            / g.width[t][p[t]];
-                    }
-                    nu * acc
-                }
-                Some(nt) => {
-                    let nc = |o: isize| nu + nt[(idx + o) as usize];
-                    // τ_dd / ρ = 2ν ∂_d u_d at the two cell centres.
-                    let mut acc = 2.0
-                        * (nc(0) * (at(sd) - u0) / wd_hi - nc(-sd) * (u0 - at(-sd)) / wd_lo)
-                        / ld;
-                    for (t, st) in [(e, se), (f, sf)] {
-                        let ut = &u[t];
-                        let ne_hi = 0.25 * (nc(0) + nc(-sd) + nc(st) + nc(st - sd));
-                        let ne_lo = 0.25 * (nc(0) + nc(-sd) + nc(-st) + nc(-st - sd));
-                        // ∂_t u_d + ∂_d u_t at the high and low edges.
-                        let s_hi = (at(st) - u0) / g.link[t][p[t] + 1]
-                            + (ut[(idx + st) as usize] - ut[(idx + st - sd) as usize]) / ld;
-                        let s_lo = (u0 - at(-st)) / g.link[t][p[t]]
-                            + (ut[idx as usize] - ut[(idx - sd) as usize]) / ld;
-                        acc += (ne_hi * s_hi - ne_lo * s_lo) / g.width[t][p[t]];
-                    }
-                    acc
-                }
-            };
-            out[idx as usize - base] += acc;
+    let hi_x = PAD + g.n[0] + usize::from(D == 0);
+    let hi_y = PAD + g.n[1] + usize::from(D == 1);
+    let n = hi_x - PAD;
+    let sd = s[D] as isize;
+    for jp in PAD..hi_y {
+        let row = g.at(PAD, jp, kp);
+        let p = [PAD, jp, kp];
+        let ud = &u[D][..];
+        let sl = |v, o| row_slice(v, row, o, n);
+        let (d_m, d_0, d_p) = (sl(ud, -sd), sl(ud, 0), sl(ud, sd));
+        let (nt_0, nt_m) = (sl(nt, 0), sl(nt, -sd));
+        let wd_hi = along_row(&g.width, D, p, 0, n);
+        let wd_lo = along_row(&g.width, D, p, -1, n);
+        let ld = along_row(&g.link, D, p, 0, n);
+        let edges = |t: usize| {
+            let st = s[t] as isize;
+            Edges {
+                ud_p: sl(ud, st),
+                ud_m: sl(ud, -st),
+                nt_p: sl(nt, st),
+                nt_pm: sl(nt, st - sd),
+                nt_m: sl(nt, -st),
+                nt_mm: sl(nt, -st - sd),
+                ut_p: sl(&u[t], st),
+                ut_pm: sl(&u[t], st - sd),
+                ut_0: sl(&u[t], 0),
+                ut_m: sl(&u[t], -sd),
+                link_hi: along_row(&g.link, t, p, 1, n),
+                link_lo: along_row(&g.link, t, p, 0, n),
+                width: along_row(&g.width, t, p, 0, n),
+            }
+        };
+        let (edges_e, edges_f) = (edges((D + 1) % 3), edges((D + 2) % 3));
+        let o = &mut out[row - base..][..n];
+        for i in 0..n {
+            let u0 = d_0[i];
+            let (nc_0, nc_m) = (nu + nt_0[i], nu + nt_m[i]);
+            let ld = ld(i);
+            // τ_DD / ρ = 2ν ∂_D u_D at the two cell centres.
+            let mut acc =
+                2.0 * (nc_0 * (d_p[i] - u0) / wd_hi(i) - nc_m * (u0 - d_m[i]) / wd_lo(i)) / ld;
+            acc += edges_e.term(i, nu, u0, nc_0, nc_m, ld);
+            acc += edges_f.term(i, nu, u0, nc_0, nc_m, ld);
+            o[i] += acc;
         }
+    }
+}
+
+/// The `n` values of `v` from padded index `row + o` on: one stencil neighbour along a row.
+#[inline(always)]
+fn row_slice(v: &[f64], row: usize, o: isize, n: usize) -> &[f64] {
+    &v[(row as isize + o) as usize..][..n]
+}
+
+/// The stencil of an x-row of D-faces at their two D-t edges (t ≠ D): u_D, ν_t and u_t at
+/// the offsets named after ±t and −D (`_pm`: +t−D), and the metric along t.
+struct Edges<'a, L: Fn(usize) -> f64> {
+    ud_p: &'a [f64],
+    ud_m: &'a [f64],
+    nt_p: &'a [f64],
+    nt_pm: &'a [f64],
+    nt_m: &'a [f64],
+    nt_mm: &'a [f64],
+    ut_p: &'a [f64],
+    ut_pm: &'a [f64],
+    ut_0: &'a [f64],
+    ut_m: &'a [f64],
+    link_hi: L,
+    link_lo: L,
+    width: L,
+}
+
+impl<L: Fn(usize) -> f64> Edges<'_, L> {
+    /// (ν_eff τ)_Dt/ρ at the high edge minus that at the low edge, over the width along t, at
+    /// face i: ν_eff the mean of the edge's four cells, τ = ∂_t u_D + ∂_D u_t.
+    #[inline(always)]
+    fn term(&self, i: usize, nu: f64, u0: f64, nc_0: f64, nc_m: f64, ld: f64) -> f64 {
+        let ne_hi = 0.25 * (nc_0 + nc_m + (nu + self.nt_p[i]) + (nu + self.nt_pm[i]));
+        let ne_lo = 0.25 * (nc_0 + nc_m + (nu + self.nt_m[i]) + (nu + self.nt_mm[i]));
+        let s_hi = (self.ud_p[i] - u0) / (self.link_hi)(i) + (self.ut_p[i] - self.ut_pm[i]) / ld;
+        let s_lo = (u0 - self.ud_m[i]) / (self.link_lo)(i) + (self.ut_0[i] - self.ut_m[i]) / ld;
+        (ne_hi * s_hi - ne_lo * s_lo) / (self.width)(i)
     }
 }
 
@@ -219,6 +295,69 @@ pub fn smagorinsky(g: &Grid, u: &[Vec<f64>; 3], cs: f64, kp: usize, out: &mut [f
 mod tests {
     use super::*;
     use crate::grid::Side;
+
+    /// [`add`] face by face, the form the row loops replaced (laminar and eddy viscosity):
+    /// the reference they must reproduce bit for bit.
+    fn per_face(
+        g: &Grid,
+        u: &[Vec<f64>; 3],
+        d: usize,
+        nu: f64,
+        nu_t: Option<&[f64]>,
+        kp: usize,
+        out: &mut [f64],
+    ) {
+        let e = (d + 1) % 3;
+        let f = (d + 2) % 3;
+        let s = g.stride;
+        let (sd, se, sf) = (s[d] as isize, s[e] as isize, s[f] as isize);
+        let ud = &u[d];
+        let base = kp * s[2];
+        let mut hi = [PAD + g.n[0], PAD + g.n[1], PAD + g.n[2]];
+        hi[d] += 1;
+        for jp in PAD..hi[1] {
+            for ip in PAD..hi[0] {
+                let p = [ip, jp, kp];
+                let idx = g.at(ip, jp, kp) as isize;
+                let at = |o: isize| ud[(idx + o) as usize];
+                let u0 = at(0);
+                let wd_hi = g.width[d][p[d]];
+                let wd_lo = g.width[d][p[d] - 1];
+                let ld = g.link[d][p[d]];
+                let acc = match nu_t {
+                    None => {
+                        let mut acc = ((at(sd) - u0) / wd_hi - (u0 - at(-sd)) / wd_lo) / ld;
+                        for (t, st) in [(e, se), (f, sf)] {
+                            acc += ((at(st) - u0) / g.link[t][p[t] + 1]
+                                - (u0 - at(-st)) / g.link[t][p[t]])
+                                / g.width[t][p[t]];
+                        }
+                        nu * acc
+                    }
+                    Some(nt) => {
+                        let nc = |o: isize| nu + nt[(idx + o) as usize];
+                        // τ_dd / ρ = 2ν ∂_d u_d at the two cell centres.
+                        let mut acc = 2.0
+                            * (nc(0) * (at(sd) - u0) / wd_hi - nc(-sd) * (u0 - at(-sd)) / wd_lo)
+                            / ld;
+                        for (t, st) in [(e, se), (f, sf)] {
+                            let ut = &u[t];
+                            let ne_hi = 0.25 * (nc(0) + nc(-sd) + nc(st) + nc(st - sd));
+                            let ne_lo = 0.25 * (nc(0) + nc(-sd) + nc(-st) + nc(-st - sd));
+                            // ∂_t u_d + ∂_d u_t at the high and low edges.
+                            let s_hi = (at(st) - u0) / g.link[t][p[t] + 1]
+                                + (ut[(idx + st) as usize] - ut[(idx + st - sd) as usize]) / ld;
+                            let s_lo = (u0 - at(-st)) / g.link[t][p[t]]
+                                + (ut[idx as usize] - ut[(idx - sd) as usize]) / ld;
+                            acc += (ne_hi * s_hi - ne_lo * s_lo) / g.width[t][p[t]];
+                        }
+                        acc
+                    }
+                };
+                out[idx as usize - base] += acc;
+            }
+        }
+    }
 
     /// Laminar row loops = per-face form, bit for bit, every component, stretched grid.
     #[test]
@@ -263,6 +402,57 @@ mod tests {
                 }
                 for (a, b) in row.iter().zip(&face) {
                     assert_eq!(a.to_bits(), b.to_bits(), "component {d}, plane {kp}");
+                }
+            }
+        }
+    }
+
+    /// Eddy-viscosity row loops = per-face form, bit for bit, every component, in the AVX2
+    /// build that `add` takes where the CPU has it and in the baseline build: stretched grid
+    /// with a mirror plane, random velocity of both signs, random ν_t ≥ 0 with exact zeros
+    /// (the kernel reads ghosts as stored, so random ghosts stand for any filled ones).
+    #[test]
+    fn eddy_rows_are_bit_identical_to_per_face_form() {
+        let edges = crate::test_support::stretched_edges;
+        let g = Grid::from_edges(
+            [
+                edges(9, -0.4, 1.07),
+                edges(7, 0.0, 1.1),
+                edges(6, -0.3, 1.12),
+            ],
+            [
+                [Side::FarField; 2],
+                [Side::Symmetry, Side::FarField],
+                [Side::FarField; 2],
+            ],
+        );
+        let mut seed = 777u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let u: [Vec<f64>; 3] = [0, 1, 2].map(|_| (0..g.len).map(|_| rnd() - 0.5).collect());
+        let nt: Vec<f64> = (0..g.len)
+            .map(|_| if rnd() < 0.1 { 0.0 } else { 1e-2 * rnd() })
+            .collect();
+        let (nu, plane) = (1.3e-3, g.stride[2]);
+        for d in 0..3 {
+            for kp in PAD..PAD + g.n[2] + usize::from(d == 2) {
+                // Non-zero start: the row loops add to what the plane holds (convection).
+                let start: Vec<f64> = (0..plane).map(|_| rnd() - 0.5).collect();
+                let (mut row, mut face, mut base_row) = (start.clone(), start.clone(), start);
+                add(&g, &u, d, nu, Some(&nt), kp, &mut row);
+                per_face(&g, &u, d, nu, Some(&nt), kp, &mut face);
+                match d {
+                    0 => eddy_rows::<0>(&g, &u, nu, &nt, kp, &mut base_row),
+                    1 => eddy_rows::<1>(&g, &u, nu, &nt, kp, &mut base_row),
+                    _ => eddy_rows::<2>(&g, &u, nu, &nt, kp, &mut base_row),
+                }
+                for ((a, b), f) in row.iter().zip(&base_row).zip(&face) {
+                    assert_eq!(a.to_bits(), f.to_bits(), "component {d}, plane {kp}");
+                    assert_eq!(b.to_bits(), f.to_bits(), "component {d}, plane {kp}");
                 }
             }
         }

@@ -270,6 +270,25 @@ impl Grid {
     }
 }
 
+/// One of the grid's 1-D tables (`edge`, `width`, `centre`, `link`) read along an x-row of
+/// `n` points whose first is at padded `p`: entry p_t + `off` of direction `t`, as a function
+/// of the point i of the row. Along x it varies from point to point (a slice of the row's
+/// length, no bounds checks), along y and z it is the row's constant; `t` is a constant of
+/// the row kernels, so the test folds away and the loop stays branch-free.
+#[inline(always)]
+pub(crate) fn along_row(
+    tab: &[Vec<f64>; 3],
+    t: usize,
+    p: [usize; 3],
+    off: isize,
+    n: usize,
+) -> impl Fn(usize) -> f64 + '_ {
+    let at = |q: usize| (q as isize + off) as usize;
+    let xs = &tab[0][at(p[0])..][..n];
+    let c = tab[t][at(p[t])];
+    move |i| if t == 0 { xs[i] } else { c }
+}
+
 /// The points of a padded box, k slowest and i fastest (the storage order, so that a loop
 /// over them reads and writes memory in sequence and a reduction over them keeps the order of
 /// the triple loop it replaces): `(padded position [ip, jp, kp], padded index)`. For the

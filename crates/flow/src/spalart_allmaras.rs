@@ -52,8 +52,8 @@
 //! nothing is imposed: no wall stress, so no wall layer, and ν̃ evolves with d alone.
 
 use crate::convection::Frame;
-use crate::grid::{Grid, Side, PAD};
-use crate::mask::{face_centre, Geometry, Mask};
+use crate::grid::{along_row, Grid, Side, PAD};
+use crate::mask::{Geometry, Mask};
 use crate::par;
 use crate::wallmodel::{Profiles, WallModel};
 
@@ -88,15 +88,31 @@ pub fn f_v1(chi: f64) -> f64 {
 /// f_w(r) = g [(1 + c_w3⁶)/(g⁶ + c_w3⁶)]^{1/6}, g = r + c_w2 (r⁶ − r); f_w(1) = 1.
 #[inline(always)]
 pub fn f_w(r: f64) -> f64 {
+    let (g, q) = f_w_parts(r);
+    g * q.powf(1.0 / 6.0)
+}
+
+/// f_w's g and the ratio (1 + c_w3⁶)/(g⁶ + c_w3⁶) under its sixth root: [`f_w`] but for its
+/// one libm call, so that the row loop can form them branch-free for a whole run.
+#[inline(always)]
+fn f_w_parts(r: f64) -> (f64, f64) {
     let g = r + C_W2 * (r.powi(6) - r);
     let c6 = C_W3.powi(6);
-    g * ((1.0 + c6) / (g.powi(6) + c6)).powf(1.0 / 6.0)
+    (g, (1.0 + c6) / (g.powi(6) + c6))
 }
 
 /// Production c_b1 S̃ ν̃ and the destruction coefficient c_w1 f_w ν̃/d² (destruction = that
 /// times ν̃) at one cell, from ν̃, the vorticity magnitude S and the wall distance d.
 #[inline(always)]
 pub fn sources(nu: f64, nt: f64, vorticity: f64, d: f64) -> (f64, f64) {
+    let (s_tilde, g, q) = sources_before_root(nu, nt, vorticity, d);
+    sources_after_root(nt, d, s_tilde, g, q.powf(1.0 / 6.0))
+}
+
+/// [`sources`] up to f_w's sixth root: S̃, and f_w's g and the ratio under the root
+/// ([`f_w_parts`]).
+#[inline(always)]
+fn sources_before_root(nu: f64, nt: f64, vorticity: f64, d: f64) -> (f64, f64, f64) {
     let chi = nt / nu;
     let fv2 = 1.0 - chi / (1.0 + chi * f_v1(chi));
     let kd2 = KAPPA * KAPPA * d * d;
@@ -112,7 +128,14 @@ pub fn sources(nu: f64, nt: f64, vorticity: f64, d: f64) -> (f64, f64) {
     let r = nt / (s_tilde * kd2);
     // r ≥ 0; 0/0 (ν̃ = 0 and S̃ = 0, or d = ∞) and ∞ take the cap.
     let r = if r < R_MAX { r } else { R_MAX };
-    (C_B1 * s_tilde * nt, C_W1 * f_w(r) * nt / (d * d))
+    let (g, q) = f_w_parts(r);
+    (s_tilde, g, q)
+}
+
+/// [`sources`] from S̃, f_w's g and its sixth root `root`: f_w = g·root.
+#[inline(always)]
+fn sources_after_root(nt: f64, d: f64, s_tilde: f64, g: f64, root: f64) -> (f64, f64) {
+    (C_B1 * s_tilde * nt, C_W1 * (g * root) * nt / (d * d))
 }
 
 /// |∇×u| at the centre of cell `idx` (padded coordinates `p`): each component the mean of the
@@ -298,21 +321,17 @@ impl SpalartAllmaras {
     ) {
         let plane = g.stride[2];
         {
-            let (nt, dist, nu) = (&*nu_tilde, &self.distance, self.nu);
+            let c = RateInputs {
+                g,
+                mask,
+                u,
+                nt: nu_tilde,
+                dist: &self.distance,
+                nu: self.nu,
+                frame,
+            };
             par::for_planes(next, plane, g.cell_range(2), |kp, out| {
-                let base = kp * plane;
-                for jp in g.cell_range(1) {
-                    for ip in g.cell_range(0) {
-                        let idx = g.at(ip, jp, kp);
-                        out[idx - base] = if mask.volume_fraction[idx] > 0.0 {
-                            let (explicit, dcoef) =
-                                rate(g, mask, u, nt, dist, nu, frame, idx, [ip, jp, kp]);
-                            (nt[idx] + dt * explicit).max(0.0) / (1.0 + dt * dcoef)
-                        } else {
-                            0.0
-                        };
-                    }
-                }
+                advance_plane(&c, dt, kp, out)
             });
         }
         std::mem::swap(nu_tilde, next);
@@ -340,59 +359,410 @@ impl SpalartAllmaras {
     }
 }
 
-/// The explicit rate (convection + diffusion + c_b2 term + production) and the destruction
-/// coefficient c_w1 f_w ν̃/d² of cell `idx` (padded `p`, with fluid).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub(crate) fn rate(
-    g: &Grid,
-    mask: &Mask,
-    u: &[Vec<f64>; 3],
-    nt: &[f64],
-    dist: &[f64],
+/// What the explicit rate of a cell reads: the grid, the mask, the velocity, ν̃ⁿ, the wall
+/// distance, ν and the frame.
+struct RateInputs<'a> {
+    g: &'a Grid,
+    mask: &'a Mask,
+    u: &'a [Vec<f64>; 3],
+    nt: &'a [f64],
+    dist: &'a [f64],
     nu: f64,
-    frame: &Frame,
-    idx: usize,
+    frame: &'a Frame,
+}
+
+/// Cells per run of the row loops: an x-row is taken in runs of at most this many cells,
+/// whose partial sums live in stack buffers (8 × 1 KiB, in L1), so that the step allocates
+/// nothing whatever the row length.
+const RUN: usize = 128;
+
+/// ν̃ⁿ⁺¹ of padded plane `kp` into `out` (that plane of `next`), compiled for AVX2 where the
+/// CPU has it (the same IEEE operations on 4 lanes instead of SSE2's 2, no FMA: the same
+/// bits), else for the baseline target.
+fn advance_plane(c: &RateInputs, dt: f64, kp: usize, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        unsafe { advance_rows_avx2(c, dt, kp, out) };
+        return;
+    }
+    advance_rows(c, dt, kp, out);
+}
+
+/// [`advance_rows`] with AVX2 enabled.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn advance_rows_avx2(c: &RateInputs, dt: f64, kp: usize, out: &mut [f64]) {
+    advance_rows(c, dt, kp, out);
+}
+
+/// One x-row run: `m` cells from padded index `start`, the first at padded `p`.
+#[derive(Clone, Copy)]
+struct Run {
+    start: usize,
     p: [usize; 3],
-) -> (f64, f64) {
-    let n0 = nt[idx];
-    let (mut conv, mut diff, mut grad2) = (0.0, 0.0, 0.0);
-    for d in 0..3 {
-        let s = g.stride[d];
-        let w = g.width[d][p[d]];
-        // Low face (index idx, inflow for a > 0) and high face (idx + s, inflow for a < 0).
-        for (face, nb, link, inflow_sign) in [
-            (idx, idx - s, g.link[d][p[d]], 1.0),
-            (idx + s, idx + s, g.link[d][p[d] + 1], -1.0),
-        ] {
-            let beta = if mask.volume_fraction[nb] > 0.0 {
-                mask.beta[d][face]
-            } else {
-                0.0
+    m: usize,
+}
+
+impl Run {
+    /// The run's values of `v` shifted by `o` (a stencil neighbour), as one slice: the loops
+    /// over it need no bounds checks.
+    #[inline(always)]
+    fn of<'a>(&self, v: &'a [f64], o: isize) -> &'a [f64] {
+        &v[(self.start as isize + o) as usize..][..self.m]
+    }
+
+    /// The 1-D table `tab` of direction `t` at padded index p_t + `off` for cell i of the
+    /// run ([`along_row`]).
+    #[inline(always)]
+    fn table<'a>(
+        &self,
+        tab: &'a [Vec<f64>; 3],
+        t: usize,
+        off: isize,
+    ) -> impl Fn(usize) -> f64 + 'a {
+        along_row(tab, t, self.p, off, self.m)
+    }
+}
+
+/// The partial sums of one run, per cell: convection, diffusion, the c_b2 sum of squared
+/// face gradients, and |∇×u|².
+struct Sums {
+    conv: [f64; RUN],
+    diff: [f64; RUN],
+    grad2: [f64; RUN],
+    w2: [f64; RUN],
+}
+
+/// The source terms' parts of one run, per cell: the transport rate, S̃, f_w's g and the
+/// ratio under its sixth root (then the root itself).
+struct Parts {
+    transport: [f64; RUN],
+    s_tilde: [f64; RUN],
+    g: [f64; RUN],
+    root: [f64; RUN],
+}
+
+/// The cell loop of [`SpalartAllmaras::advance`] over plane `kp`, row by row (x-rows, in runs
+/// of at most [`RUN`] cells).
+///
+/// Row-wise so that it vectorises: every stencil neighbour is a slice of the run, the
+/// metric comes from the 1-D tables (only x varies along a row), and the face terms the
+/// per-cell form skips (β = 0, a neighbour without fluid, outflow) are formed and then
+/// replaced by +0.0 with a select instead of a branch. That is exactly equivalent: each sum
+/// starts at +0.0 and so is never −0.0 (x + y is −0.0 only when both are), and s + (+0.0) = s
+/// for every other s, inf and NaN included; a select (not a multiply by 0) also keeps the
+/// discarded term's own inf or NaN out. Every other value is formed by the same IEEE
+/// operations in the same order as in the per-cell form, so ν̃ⁿ⁺¹ is bit-identical to it
+/// (unit test). Cells without fluid are formed too and then set to 0 as before; the one call
+/// that does not vectorise, libm's pow in f_w, is made only at the cells with fluid, as
+/// before.
+#[inline(always)]
+fn advance_rows(c: &RateInputs, dt: f64, kp: usize, out: &mut [f64]) {
+    let g = c.g;
+    let base = kp * g.stride[2];
+    let (lo, hi) = (PAD, PAD + g.n[0]);
+    let mut sums = Sums {
+        conv: [0.0; RUN],
+        diff: [0.0; RUN],
+        grad2: [0.0; RUN],
+        w2: [0.0; RUN],
+    };
+    let mut parts = Parts {
+        transport: [0.0; RUN],
+        s_tilde: [0.0; RUN],
+        g: [0.0; RUN],
+        root: [0.0; RUN],
+    };
+    for jp in g.cell_range(1) {
+        let mut ip = lo;
+        while ip < hi {
+            let run = Run {
+                start: g.at(ip, jp, kp),
+                p: [ip, jp, kp],
+                m: (hi - ip).min(RUN),
             };
-            if beta == 0.0 {
-                continue;
+            run_sums(c, &run, &mut sums);
+            run_parts(c, &run, &sums, &mut parts);
+            let vf = run.of(&c.mask.volume_fraction, 0);
+            // f_w's sixth root only where the cell has fluid (the others are set to 0 below).
+            for (r, &v) in parts.root[..run.m].iter_mut().zip(vf) {
+                if v > 0.0 {
+                    *r = r.powf(1.0 / 6.0);
+                }
             }
-            let mut pf = p;
-            pf[d] = if face == idx { p[d] } else { p[d] + 1 };
-            let a = inflow_sign * (u[d][face] - frame.w(d, face_centre(g, d, pf)));
-            let dn = nt[nb] - n0;
-            if a > 0.0 {
-                conv += beta * a * dn / w;
-            }
-            let grad = dn / link;
-            diff += beta * (nu + 0.5 * (n0 + nt[nb])) * grad / w;
-            grad2 += 0.5 * beta * grad * grad;
+            run_update(c, &run, dt, &parts, &mut out[run.start - base..][..run.m]);
+            ip += run.m;
         }
     }
-    let (prod, dcoef) = sources(nu, n0, vorticity(g, u, idx, p), dist[idx]);
-    (conv + (diff + C_B2 * grad2) / SIGMA + prod, dcoef)
+}
+
+/// The face sums and |∇×u|² of the run's cells.
+#[inline(always)]
+fn run_sums(c: &RateInputs, run: &Run, s: &mut Sums) {
+    let m = run.m;
+    let (conv, diff, grad2) = (&mut s.conv[..m], &mut s.diff[..m], &mut s.grad2[..m]);
+    conv.fill(0.0);
+    diff.fill(0.0);
+    grad2.fill(0.0);
+    face_sums::<0>(c, run, conv, diff, grad2);
+    face_sums::<1>(c, run, conv, diff, grad2);
+    face_sums::<2>(c, run, conv, diff, grad2);
+    let w2 = &mut s.w2[..m];
+    w2.fill(0.0);
+    vorticity_squared::<0>(c.g, c.u, run, w2);
+    vorticity_squared::<1>(c.g, c.u, run, w2);
+    vorticity_squared::<2>(c.g, c.u, run, w2);
+}
+
+/// Adds the two faces along `D` of each cell of the run to the convection, diffusion and
+/// c_b2 sums (low face first, as in the per-cell form).
+#[inline(always)]
+fn face_sums<const D: usize>(
+    c: &RateInputs,
+    run: &Run,
+    conv: &mut [f64],
+    diff: &mut [f64],
+    grad2: &mut [f64],
+) {
+    let (g, m, nu) = (c.g, run.m, c.nu);
+    let s = g.stride[D] as isize;
+    let n0 = run.of(c.nt, 0);
+    let (nt_lo, nt_hi) = (run.of(c.nt, -s), run.of(c.nt, s));
+    let vf = &c.mask.volume_fraction;
+    let (vf_lo, vf_hi) = (run.of(vf, -s), run.of(vf, s));
+    let beta = &c.mask.beta[D];
+    let (beta_lo, beta_hi) = (run.of(beta, 0), run.of(beta, s));
+    let (u_lo, u_hi) = (run.of(&c.u[D], 0), run.of(&c.u[D], s));
+    let width = run.table(&g.width, D, 0);
+    let (link_lo, link_hi) = (run.table(&g.link, D, 0), run.table(&g.link, D, 1));
+    // w_D at the low face's centre (x_D on the edge, the others at the centre). w_D does not
+    // depend on x_D, so it is also the high face's, to the bit.
+    let x_at = |t: usize| run.table(if t == D { &g.edge } else { &g.centre }, t, 0);
+    let (x, y, z) = (x_at(0), x_at(1)(0), x_at(2)(0));
+    let terms = |i: usize, beta: f64, vf_nb: f64, a: f64, n_nb: f64, link: f64| {
+        face_terms(nu, n0[i], width(i), beta, vf_nb, a, n_nb, link)
+    };
+    for i in 0..m {
+        let w = c.frame.w(D, [x(i), y, z]);
+        // Inflow velocities: a > 0 into the cell through the low face, a < 0 through the high
+        // one (the per-cell form's ±1.0 · (u − w): the same bits but for a NaN's sign, and a
+        // NaN only meets `a > 0`, false either way).
+        let (a_lo, a_hi) = (u_lo[i] - w, -(u_hi[i] - w));
+        let lo = terms(i, beta_lo[i], vf_lo[i], a_lo, nt_lo[i], link_lo(i));
+        let hi = terms(i, beta_hi[i], vf_hi[i], a_hi, nt_hi[i], link_hi(i));
+        conv[i] += lo.0;
+        diff[i] += lo.1;
+        grad2[i] += lo.2;
+        conv[i] += hi.0;
+        diff[i] += hi.1;
+        grad2[i] += hi.2;
+    }
+}
+
+/// One face's convection, diffusion and c_b2 terms for a cell with ν̃ `n0` and width `w`
+/// along the face normal: neighbour ν̃ `n_nb` across the link of length `link`, aperture
+/// `beta`, neighbour fluid fraction `vf_nb`, inflow transport velocity `a` (> 0 into the
+/// cell). +0.0 for a face without flux (β = 0 or no fluid beyond it) and the convection of an
+/// outflow face ([`advance_rows`]: the per-cell form skips them).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn face_terms(
+    nu: f64,
+    n0: f64,
+    w: f64,
+    beta: f64,
+    vf_nb: f64,
+    a: f64,
+    n_nb: f64,
+    link: f64,
+) -> (f64, f64, f64) {
+    // `&`, not `&&`: both sides are formed, no branch.
+    let open = (vf_nb > 0.0) & (beta != 0.0);
+    let dn = n_nb - n0;
+    let conv = beta * a * dn / w;
+    let grad = dn / link;
+    let diff = beta * (nu + 0.5 * (n0 + n_nb)) * grad / w;
+    let grad2 = 0.5 * beta * grad * grad;
+    (
+        if open & (a > 0.0) { conv } else { 0.0 },
+        if open { diff } else { 0.0 },
+        if open { grad2 } else { 0.0 },
+    )
+}
+
+/// Adds (ω_D)² at the run's cell centres to `w2`, ω_D the mean of the four D-e edges
+/// around the centre, e = D + 1 (the per-cell form's [`vorticity`], one component).
+#[inline(always)]
+fn vorticity_squared<const D: usize>(g: &Grid, u: &[Vec<f64>; 3], run: &Run, w2: &mut [f64]) {
+    let e = (D + 1) % 3;
+    let (sd, se) = (g.stride[D] as isize, g.stride[e] as isize);
+    let edge = |od: isize, oe: isize| {
+        let o = od * sd + oe * se;
+        (
+            run.of(&u[D], o),
+            run.of(&u[D], o - se),
+            run.of(&u[e], o),
+            run.of(&u[e], o - sd),
+            run.table(&g.link, e, oe),
+            run.table(&g.link, D, od),
+        )
+    };
+    let edges = [edge(0, 0), edge(1, 0), edge(0, 1), edge(1, 1)];
+    for i in 0..run.m {
+        let mut om = 0.0;
+        for (ud, ud_e, ue, ue_d, link_e, link_d) in &edges {
+            let dud_de = (ud[i] - ud_e[i]) / link_e(i);
+            let due_dd = (ue[i] - ue_d[i]) / link_d(i);
+            om += 0.25 * (due_dd - dud_de);
+        }
+        w2[i] += om * om;
+    }
+}
+
+/// The transport rate conv + (diff + c_b2 grad2)/σ, and S̃, g and the ratio under f_w's root
+/// ([`sources_before_root`]; the ratio goes to `root`, taken there in place) of the run's
+/// cells.
+#[inline(always)]
+fn run_parts(c: &RateInputs, run: &Run, s: &Sums, p: &mut Parts) {
+    let m = run.m;
+    let (n0, dist) = (run.of(c.nt, 0), run.of(c.dist, 0));
+    let (conv, diff, grad2, w2) = (&s.conv[..m], &s.diff[..m], &s.grad2[..m], &s.w2[..m]);
+    let (transport, s_tilde) = (&mut p.transport[..m], &mut p.s_tilde[..m]);
+    let (g, root) = (&mut p.g[..m], &mut p.root[..m]);
+    for i in 0..m {
+        transport[i] = conv[i] + (diff[i] + C_B2 * grad2[i]) / SIGMA;
+        (s_tilde[i], g[i], root[i]) = sources_before_root(c.nu, n0[i], w2[i].sqrt(), dist[i]);
+    }
+}
+
+/// ν̃ⁿ⁺¹ = max(ν̃ⁿ + Δt (transport + production), 0)/(1 + Δt·destruction coefficient) at the
+/// run's cells with fluid, 0 at the others.
+#[inline(always)]
+fn run_update(c: &RateInputs, run: &Run, dt: f64, p: &Parts, out: &mut [f64]) {
+    let m = run.m;
+    let (n0, dist) = (run.of(c.nt, 0), run.of(c.dist, 0));
+    let vf = run.of(&c.mask.volume_fraction, 0);
+    let (transport, s_tilde) = (&p.transport[..m], &p.s_tilde[..m]);
+    let (g, root) = (&p.g[..m], &p.root[..m]);
+    for i in 0..m {
+        let (prod, dcoef) = sources_after_root(n0[i], dist[i], s_tilde[i], g[i], root[i]);
+        let explicit = transport[i] + prod;
+        let next = (n0[i] + dt * explicit).max(0.0) / (1.0 + dt * dcoef);
+        out[i] = if vf[i] > 0.0 { next } else { 0.0 };
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mask::NoBody;
+    use crate::mask::{face_centre, NoBody};
+
+    /// The per-cell form the row loops replaced (the reference they must reproduce bit for
+    /// bit): the explicit rate (convection + diffusion + c_b2 term + production) and the
+    /// destruction coefficient c_w1 f_w ν̃/d² of cell `idx` (padded `p`, with fluid), each face
+    /// skipped by a branch where it carries nothing.
+    #[allow(clippy::too_many_arguments)]
+    fn rate(
+        g: &Grid,
+        mask: &Mask,
+        u: &[Vec<f64>; 3],
+        nt: &[f64],
+        dist: &[f64],
+        nu: f64,
+        frame: &Frame,
+        idx: usize,
+        p: [usize; 3],
+    ) -> (f64, f64) {
+        let n0 = nt[idx];
+        let (mut conv, mut diff, mut grad2) = (0.0, 0.0, 0.0);
+        for d in 0..3 {
+            let s = g.stride[d];
+            let w = g.width[d][p[d]];
+            // Low face (index idx, inflow for a > 0) and high face (idx + s, inflow for a < 0).
+            for (face, nb, link, inflow_sign) in [
+                (idx, idx - s, g.link[d][p[d]], 1.0),
+                (idx + s, idx + s, g.link[d][p[d] + 1], -1.0),
+            ] {
+                let beta = if mask.volume_fraction[nb] > 0.0 {
+                    mask.beta[d][face]
+                } else {
+                    0.0
+                };
+                if beta == 0.0 {
+                    continue;
+                }
+                let mut pf = p;
+                pf[d] = if face == idx { p[d] } else { p[d] + 1 };
+                let a = inflow_sign * (u[d][face] - frame.w(d, face_centre(g, d, pf)));
+                let dn = nt[nb] - n0;
+                if a > 0.0 {
+                    conv += beta * a * dn / w;
+                }
+                let grad = dn / link;
+                diff += beta * (nu + 0.5 * (n0 + nt[nb])) * grad / w;
+                grad2 += 0.5 * beta * grad * grad;
+            }
+        }
+        let (prod, dcoef) = sources_per_cell(nu, n0, vorticity(g, u, idx, p), dist[idx]);
+        (conv + (diff + C_B2 * grad2) / SIGMA + prod, dcoef)
+    }
+
+    /// [`sources`] as it was written before its split around f_w's root (the reference of
+    /// [`rate`]).
+    fn sources_per_cell(nu: f64, nt: f64, vorticity: f64, d: f64) -> (f64, f64) {
+        let chi = nt / nu;
+        let fv2 = 1.0 - chi / (1.0 + chi * f_v1(chi));
+        let kd2 = KAPPA * KAPPA * d * d;
+        let s_bar = nt * fv2 / kd2;
+        let s = vorticity;
+        let s_tilde = if s_bar >= -C_V2 * s {
+            s + s_bar
+        } else {
+            s + s * (C_V2 * C_V2 * s + C_V3 * s_bar) / ((C_V3 - 2.0 * C_V2) * s - s_bar)
+        };
+        let r = nt / (s_tilde * kd2);
+        let r = if r < R_MAX { r } else { R_MAX };
+        let f_w = |r: f64| {
+            let g = r + C_W2 * (r.powi(6) - r);
+            let c6 = C_W3.powi(6);
+            g * ((1.0 + c6) / (g.powi(6) + c6)).powf(1.0 / 6.0)
+        };
+        (C_B1 * s_tilde * nt, C_W1 * f_w(r) * nt / (d * d))
+    }
+
+    /// The per-cell loop of [`SpalartAllmaras::advance`] that the row loops replaced, over
+    /// plane `kp` of `next` (reference).
+    #[allow(clippy::too_many_arguments)]
+    fn advance_plane_per_cell(
+        g: &Grid,
+        mask: &Mask,
+        u: &[Vec<f64>; 3],
+        nt: &[f64],
+        dist: &[f64],
+        nu: f64,
+        frame: &Frame,
+        dt: f64,
+        kp: usize,
+        out: &mut [f64],
+    ) {
+        let base = kp * g.stride[2];
+        for jp in g.cell_range(1) {
+            for ip in g.cell_range(0) {
+                let idx = g.at(ip, jp, kp);
+                out[idx - base] = if mask.volume_fraction[idx] > 0.0 {
+                    let (explicit, dcoef) =
+                        rate(g, mask, u, nt, dist, nu, frame, idx, [ip, jp, kp]);
+                    (nt[idx] + dt * explicit).max(0.0) / (1.0 + dt * dcoef)
+                } else {
+                    0.0
+                };
+            }
+        }
+    }
 
     #[test]
     fn model_functions_take_their_defining_values() {
@@ -548,5 +918,114 @@ mod tests {
             let v = nu_tilde[idx];
             assert_eq!(v.to_bits(), (3.0 * nu).to_bits(), "{p:?}");
         }
+    }
+
+    /// Row loops of `advance` = per-cell form, bit for bit, in the AVX2 build that `advance`
+    /// takes where the CPU has it and in the baseline build: a stretched grid (x-rows of 140
+    /// cells, longer than one run) cut by a sphere (cut cells, 0 < β < 1, cells without
+    /// fluid), a mirror plane, random ν̃ ≥ 0 with exact zeros, a random velocity at two scales
+    /// (S̃'s limiter and r's cap both taken), a translating and rotating frame.
+    #[test]
+    fn row_loops_are_bit_identical_to_per_cell_form() {
+        let edges = crate::test_support::stretched_edges;
+        let mut side = [[Side::FarField; 2]; 3];
+        side[1][0] = Side::Symmetry;
+        let g = Grid::from_edges(
+            [
+                edges(140, -0.4, 1.01),
+                edges(7, 0.0, 1.1),
+                edges(6, -0.3, 1.0),
+            ],
+            side,
+        );
+        let body = crate::Shape::Sphere { radius: 0.25 };
+        let pivot = [0.02, 0.0, -0.01];
+        let mask = Mask::new(&g, &body, pivot, false).unwrap();
+        let cells: Vec<usize> = g.cell_points().map(|(_, idx)| idx).collect();
+        let vf = |idx: &&usize| mask.volume_fraction[**idx];
+        assert!(
+            cells.iter().filter(|i| vf(i) == 0.0).count() > 0,
+            "no solid cell"
+        );
+        assert!(cells.iter().filter(|i| vf(i) > 0.0 && vf(i) < 1.0).count() > 0);
+        let cut_face = |b: &f64| *b > 0.0 && *b < 1.0;
+        assert!(
+            (0..3).all(|d| mask.beta[d].iter().any(cut_face)),
+            "no cut face"
+        );
+        let nu = 1e-5;
+        let sa = SpalartAllmaras::new(&g, &body, nu);
+        let mut seed = 2024u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // ν̃ up to χ = 30 (f_v2 < 0 for χ ≈ 1–10: S̄ < 0), a tenth of the cells exactly 0.
+        let nt: Vec<f64> = (0..g.len)
+            .map(|_| if rnd() < 0.1 { 0.0 } else { 30.0 * nu * rnd() })
+            .collect();
+        let frame = Frame {
+            v: [0.3, -0.1, 0.05, 0.2, -0.7, 0.4],
+            pivot,
+        };
+        let (dt, plane) = (0.01, g.stride[2]);
+        let (mut limited, mut capped) = (0, 0);
+        for scale in [1.0, 1e-3] {
+            let u: [Vec<f64>; 3] =
+                [0, 1, 2].map(|_| (0..g.len).map(|_| scale * (rnd() - 0.5)).collect());
+            for (p, idx) in g.cell_points() {
+                if mask.volume_fraction[idx] > 0.0 {
+                    let (s, d) = (vorticity(&g, &u, idx, p), sa.distance[idx]);
+                    let (s_tilde, _, _) = sources_before_root(nu, nt[idx], s, d);
+                    let chi = nt[idx] / nu;
+                    let kd2 = KAPPA * KAPPA * d * d;
+                    let s_bar = nt[idx] * (1.0 - chi / (1.0 + chi * f_v1(chi))) / kd2;
+                    limited += usize::from(s_bar < -C_V2 * s);
+                    capped += usize::from(nt[idx] / (s_tilde * kd2) >= R_MAX);
+                }
+            }
+            let c = RateInputs {
+                g: &g,
+                mask: &mask,
+                u: &u,
+                nt: &nt,
+                dist: &sa.distance,
+                nu,
+                frame: &frame,
+            };
+            for kp in g.cell_range(2) {
+                let start: Vec<f64> = (0..plane).map(|_| rnd()).collect();
+                let (mut row, mut base_row, mut cell) = (start.clone(), start.clone(), start);
+                advance_plane(&c, dt, kp, &mut row);
+                advance_rows(&c, dt, kp, &mut base_row);
+                advance_plane_per_cell(
+                    &g,
+                    &mask,
+                    &u,
+                    &nt,
+                    &sa.distance,
+                    nu,
+                    &frame,
+                    dt,
+                    kp,
+                    &mut cell,
+                );
+                for (i, ((a, b), r)) in row.iter().zip(&base_row).zip(&cell).enumerate() {
+                    assert_eq!(
+                        a.to_bits(),
+                        r.to_bits(),
+                        "plane {kp}, cell {i}, scale {scale}"
+                    );
+                    assert_eq!(
+                        b.to_bits(),
+                        r.to_bits(),
+                        "plane {kp}, cell {i}, scale {scale}"
+                    );
+                }
+            }
+        }
+        assert!(limited > 0 && capped > 0, "limiter {limited}, cap {capped}");
     }
 }
