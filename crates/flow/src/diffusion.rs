@@ -187,25 +187,8 @@ fn eddy_rows<const D: usize>(
         let wd_hi = along_row(&g.width, D, p, 0, n);
         let wd_lo = along_row(&g.width, D, p, -1, n);
         let ld = along_row(&g.link, D, p, 0, n);
-        let edges = |t: usize| {
-            let st = s[t] as isize;
-            Edges {
-                ud_p: sl(ud, st),
-                ud_m: sl(ud, -st),
-                nt_p: sl(nt, st),
-                nt_pm: sl(nt, st - sd),
-                nt_m: sl(nt, -st),
-                nt_mm: sl(nt, -st - sd),
-                ut_p: sl(&u[t], st),
-                ut_pm: sl(&u[t], st - sd),
-                ut_0: sl(&u[t], 0),
-                ut_m: sl(&u[t], -sd),
-                link_hi: along_row(&g.link, t, p, 1, n),
-                link_lo: along_row(&g.link, t, p, 0, n),
-                width: along_row(&g.width, t, p, 0, n),
-            }
-        };
-        let (edges_e, edges_f) = (edges((D + 1) % 3), edges((D + 2) % 3));
+        let edges_e = edges(g, u, nt, D, (D + 1) % 3, p, row, n);
+        let edges_f = edges(g, u, nt, D, (D + 2) % 3, p, row, n);
         let o = &mut out[row - base..][..n];
         for i in 0..n {
             let u0 = d_0[i];
@@ -245,6 +228,41 @@ struct Edges<'a, L: Fn(usize) -> f64> {
     width: L,
 }
 
+/// The [`Edges`] along `t` of the x-row of `n` D-faces from padded index `row` (at padded
+/// `p`). A function, not a closure, so that it is always inlined and the loop sees the
+/// slices' lengths (else it keeps bounds checks and does not vectorise).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn edges<'a>(
+    g: &'a Grid,
+    u: &'a [Vec<f64>; 3],
+    nt: &'a [f64],
+    d: usize,
+    t: usize,
+    p: [usize; 3],
+    row: usize,
+    n: usize,
+) -> Edges<'a, impl Fn(usize) -> f64 + 'a> {
+    let (sd, st) = (g.stride[d] as isize, g.stride[t] as isize);
+    let sl = |v, o| row_slice(v, row, o, n);
+    let ud = &u[d][..];
+    Edges {
+        ud_p: sl(ud, st),
+        ud_m: sl(ud, -st),
+        nt_p: sl(nt, st),
+        nt_pm: sl(nt, st - sd),
+        nt_m: sl(nt, -st),
+        nt_mm: sl(nt, -st - sd),
+        ut_p: sl(&u[t], st),
+        ut_pm: sl(&u[t], st - sd),
+        ut_0: sl(&u[t], 0),
+        ut_m: sl(&u[t], -sd),
+        link_hi: along_row(&g.link, t, p, 1, n),
+        link_lo: along_row(&g.link, t, p, 0, n),
+        width: along_row(&g.width, t, p, 0, n),
+    }
+}
+
 impl<L: Fn(usize) -> f64> Edges<'_, L> {
     /// (ν_eff τ)_Dt/ρ at the high edge minus that at the low edge, over the width along t, at
     /// face i: ν_eff the mean of the edge's four cells, τ = ∂_t u_D + ∂_D u_t.
@@ -260,34 +278,162 @@ impl<L: Fn(usize) -> f64> Edges<'_, L> {
 
 /// Smagorinsky ν_t = (C_s Δ)² |S|, |S| = √(2 S:S), Δ = (Δx Δy Δz)^{1/3}, at the cell centres of
 /// padded plane kp; off-diagonal strain from the mean of the four edges around each centre.
+/// Compiled for AVX2 where the CPU has it (the same IEEE operations on 4 lanes, no FMA: the
+/// same bits), else for the baseline target.
 pub fn smagorinsky(g: &Grid, u: &[Vec<f64>; 3], cs: f64, kp: usize, out: &mut [f64]) {
-    let s = g.stride;
-    let base = kp * s[2];
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        unsafe { smagorinsky_rows_avx2(g, u, cs, kp, out) };
+        return;
+    }
+    smagorinsky_rows(g, u, cs, kp, out);
+}
+
+/// [`smagorinsky_rows`] with AVX2 enabled.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn smagorinsky_rows_avx2(g: &Grid, u: &[Vec<f64>; 3], cs: f64, kp: usize, out: &mut [f64]) {
+    smagorinsky_rows(g, u, cs, kp, out);
+}
+
+/// Cells per run of [`smagorinsky_rows`]: Δ and S:S of a run live in stack buffers (2 × 1
+/// KiB), so that rows of any length need no heap.
+const RUN: usize = 128;
+
+/// [`smagorinsky`] row by row (x-rows, in runs of at most [`RUN`] cells): Δ (libm's cbrt, the
+/// one call that does not vectorise) for the run first, then S:S and ν_t over it with the
+/// stencil neighbours as slices of the run and the metric from the 1-D tables, branch-free,
+/// so that it vectorises. The operations and their order per value are those of the per-cell
+/// form, so the result is bit-identical to it (unit test).
+#[inline(always)]
+fn smagorinsky_rows(g: &Grid, u: &[Vec<f64>; 3], cs: f64, kp: usize, out: &mut [f64]) {
+    let base = kp * g.stride[2];
+    let (lo, hi) = (PAD, PAD + g.n[0]);
+    let (mut delta, mut ss) = ([0.0; RUN], [0.0; RUN]);
     for jp in PAD..PAD + g.n[1] {
-        for ip in PAD..PAD + g.n[0] {
-            let p = [ip, jp, kp];
-            let idx = g.at(ip, jp, kp);
-            let w = [g.width[0][ip], g.width[1][jp], g.width[2][kp]];
-            let mut ss = 0.0;
-            for d in 0..3 {
-                let sii = (u[d][idx + s[d]] - u[d][idx]) / w[d];
-                ss += sii * sii;
+        let mut ip = lo;
+        while ip < hi {
+            let (p, m) = ([ip, jp, kp], (hi - ip).min(RUN));
+            let row = g.at(ip, jp, kp);
+            let (wx, wy, wz) = (&g.width[0][ip..][..m], g.width[1][jp], g.width[2][kp]);
+            for (dl, &w0) in delta[..m].iter_mut().zip(wx) {
+                *dl = (w0 * wy * wz).cbrt();
             }
-            for d in 0..3 {
-                let e = (d + 1) % 3;
-                // S_de at the four d-e edges around the centre, averaged.
-                let mut sde = 0.0;
-                for (od, oe) in [(0usize, 0usize), (1, 0), (0, 1), (1, 1)] {
-                    let c = idx + od * s[d] + oe * s[e];
-                    let dud_de = (u[d][c] - u[d][c - s[e]]) / g.link[e][p[e] + oe];
-                    let due_dd = (u[e][c] - u[e][c - s[d]]) / g.link[d][p[d] + od];
-                    sde += 0.25 * 0.5 * (dud_de + due_dd);
-                }
-                ss += 2.0 * sde * sde;
+            let ss = &mut ss[..m];
+            ss.fill(0.0);
+            normal_strain_squared::<0>(g, u, row, p, ss);
+            normal_strain_squared::<1>(g, u, row, p, ss);
+            normal_strain_squared::<2>(g, u, row, p, ss);
+            shear_strain_squared::<0>(g, u, row, p, ss);
+            shear_strain_squared::<1>(g, u, row, p, ss);
+            shear_strain_squared::<2>(g, u, row, p, ss);
+            let o = &mut out[row - base..][..m];
+            for ((o, &dl), &ss) in o.iter_mut().zip(&delta[..m]).zip(&*ss) {
+                *o = (cs * dl).powi(2) * (2.0 * ss).sqrt();
             }
-            let delta = (w[0] * w[1] * w[2]).cbrt();
-            out[idx - base] = (cs * delta).powi(2) * (2.0 * ss).sqrt();
+            ip += m;
         }
+    }
+}
+
+/// Adds S_DD² at the centres of the `ss.len()` cells of an x-row run from padded index `row`
+/// (at padded `p`) to `ss`.
+#[inline(always)]
+fn normal_strain_squared<const D: usize>(
+    g: &Grid,
+    u: &[Vec<f64>; 3],
+    row: usize,
+    p: [usize; 3],
+    ss: &mut [f64],
+) {
+    let m = ss.len();
+    let (u_hi, u_lo) = (
+        row_slice(&u[D], row, g.stride[D] as isize, m),
+        row_slice(&u[D], row, 0, m),
+    );
+    let w = along_row(&g.width, D, p, 0, m);
+    for i in 0..m {
+        let sii = (u_hi[i] - u_lo[i]) / w(i);
+        ss[i] += sii * sii;
+    }
+}
+
+/// Adds 2 S_De² (e = D + 1) at the centres of the cells of an x-row run to `ss`, S_De the
+/// mean of the four D-e edges around each centre.
+#[inline(always)]
+fn shear_strain_squared<const D: usize>(
+    g: &Grid,
+    u: &[Vec<f64>; 3],
+    row: usize,
+    p: [usize; 3],
+    ss: &mut [f64],
+) {
+    let m = ss.len();
+    let e00 = edge_stencil::<D>(g, u, row, p, m, 0, 0);
+    let e10 = edge_stencil::<D>(g, u, row, p, m, 1, 0);
+    let e01 = edge_stencil::<D>(g, u, row, p, m, 0, 1);
+    let e11 = edge_stencil::<D>(g, u, row, p, m, 1, 1);
+    for i in 0..m {
+        let mut sde = 0.0;
+        for (dud_de, due_dd) in [e00.at(i), e10.at(i), e01.at(i), e11.at(i)] {
+            sde += 0.25 * 0.5 * (dud_de + due_dd);
+        }
+        ss[i] += 2.0 * sde * sde;
+    }
+}
+
+/// The stencil of one D-e edge (e = D + 1) for the cells of an x-row run, at (+od along D,
+/// +oe along e) from their centres: u_D there and one step down e, u_e there and one step
+/// down D, the links along e and D; [`EdgeStencil::at`] gives the edge derivatives ∂_e u_D
+/// and ∂_D u_e (of the Smagorinsky strain and of the SA vorticity). Named locals of this type
+/// (not an array of them, and not built in a closure) keep the slices' lengths in view of the
+/// loop, which then has no bounds checks and vectorises.
+pub(crate) struct EdgeStencil<'a, const D: usize, L: Fn(usize) -> f64> {
+    ud: &'a [f64],
+    ud_e: &'a [f64],
+    ue: &'a [f64],
+    ue_d: &'a [f64],
+    link_e: L,
+    link_d: L,
+}
+
+/// The [`EdgeStencil`] at (+`od`, +`oe`) of the `m` cells of the x-row run from padded index
+/// `start` (at padded `p`).
+#[inline(always)]
+pub(crate) fn edge_stencil<'a, const D: usize>(
+    g: &'a Grid,
+    u: &'a [Vec<f64>; 3],
+    start: usize,
+    p: [usize; 3],
+    m: usize,
+    od: isize,
+    oe: isize,
+) -> EdgeStencil<'a, D, impl Fn(usize) -> f64 + 'a> {
+    let e = (D + 1) % 3;
+    let (sd, se) = (g.stride[D] as isize, g.stride[e] as isize);
+    let o = od * sd + oe * se;
+    EdgeStencil {
+        ud: row_slice(&u[D], start, o, m),
+        ud_e: row_slice(&u[D], start, o - se, m),
+        ue: row_slice(&u[e], start, o, m),
+        ue_d: row_slice(&u[e], start, o - sd, m),
+        link_e: along_row(&g.link, e, p, oe, m),
+        link_d: along_row(&g.link, D, p, od, m),
+    }
+}
+
+impl<const D: usize, L: Fn(usize) -> f64> EdgeStencil<'_, D, L> {
+    /// (∂_e u_D, ∂_D u_e) at the edge of cell i of the run.
+    #[inline(always)]
+    pub(crate) fn at(&self, i: usize) -> (f64, f64) {
+        (
+            (self.ud[i] - self.ud_e[i]) / (self.link_e)(i),
+            (self.ue[i] - self.ue_d[i]) / (self.link_d)(i),
+        )
     }
 }
 
@@ -295,6 +441,38 @@ pub fn smagorinsky(g: &Grid, u: &[Vec<f64>; 3], cs: f64, kp: usize, out: &mut [f
 mod tests {
     use super::*;
     use crate::grid::Side;
+
+    /// [`smagorinsky`] cell by cell, the form the row loops replaced (reference).
+    fn smagorinsky_per_cell(g: &Grid, u: &[Vec<f64>; 3], cs: f64, kp: usize, out: &mut [f64]) {
+        let s = g.stride;
+        let base = kp * s[2];
+        for jp in PAD..PAD + g.n[1] {
+            for ip in PAD..PAD + g.n[0] {
+                let p = [ip, jp, kp];
+                let idx = g.at(ip, jp, kp);
+                let w = [g.width[0][ip], g.width[1][jp], g.width[2][kp]];
+                let mut ss = 0.0;
+                for d in 0..3 {
+                    let sii = (u[d][idx + s[d]] - u[d][idx]) / w[d];
+                    ss += sii * sii;
+                }
+                for d in 0..3 {
+                    let e = (d + 1) % 3;
+                    // S_de at the four d-e edges around the centre, averaged.
+                    let mut sde = 0.0;
+                    for (od, oe) in [(0usize, 0usize), (1, 0), (0, 1), (1, 1)] {
+                        let c = idx + od * s[d] + oe * s[e];
+                        let dud_de = (u[d][c] - u[d][c - s[e]]) / g.link[e][p[e] + oe];
+                        let due_dd = (u[e][c] - u[e][c - s[d]]) / g.link[d][p[d] + od];
+                        sde += 0.25 * 0.5 * (dud_de + due_dd);
+                    }
+                    ss += 2.0 * sde * sde;
+                }
+                let delta = (w[0] * w[1] * w[2]).cbrt();
+                out[idx - base] = (cs * delta).powi(2) * (2.0 * ss).sqrt();
+            }
+        }
+    }
 
     /// [`add`] face by face, the form the row loops replaced (laminar and eddy viscosity):
     /// the reference they must reproduce bit for bit.
@@ -454,6 +632,41 @@ mod tests {
                     assert_eq!(a.to_bits(), f.to_bits(), "component {d}, plane {kp}");
                     assert_eq!(b.to_bits(), f.to_bits(), "component {d}, plane {kp}");
                 }
+            }
+        }
+    }
+
+    /// Smagorinsky row loops = per-cell form, bit for bit, in the AVX2 build and the baseline
+    /// build, on a stretched grid with rows longer than one run (140 cells).
+    #[test]
+    fn smagorinsky_rows_are_bit_identical_to_per_cell_form() {
+        let edges = crate::test_support::stretched_edges;
+        let g = Grid::from_edges(
+            [
+                edges(140, -0.4, 1.01),
+                edges(7, 0.0, 1.1),
+                edges(6, -0.3, 1.12),
+            ],
+            [[Side::FarField; 2]; 3],
+        );
+        let mut seed = 99u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let u: [Vec<f64>; 3] = [0, 1, 2].map(|_| (0..g.len).map(|_| rnd()).collect());
+        let plane = g.stride[2];
+        for kp in PAD..PAD + g.n[2] {
+            let start: Vec<f64> = (0..plane).map(|_| rnd()).collect();
+            let (mut row, mut base_row, mut cell) = (start.clone(), start.clone(), start);
+            smagorinsky(&g, &u, 0.17, kp, &mut row);
+            smagorinsky_rows(&g, &u, 0.17, kp, &mut base_row);
+            smagorinsky_per_cell(&g, &u, 0.17, kp, &mut cell);
+            for ((a, b), c) in row.iter().zip(&base_row).zip(&cell) {
+                assert_eq!(a.to_bits(), c.to_bits(), "plane {kp}");
+                assert_eq!(b.to_bits(), c.to_bits(), "plane {kp}");
             }
         }
     }

@@ -52,6 +52,7 @@
 //! nothing is imposed: no wall stress, so no wall layer, and ν̃ evolves with d alone.
 
 use crate::convection::Frame;
+use crate::diffusion::edge_stencil;
 use crate::grid::{along_row, Grid, Side, PAD};
 use crate::mask::{Geometry, Mask};
 use crate::par;
@@ -541,8 +542,9 @@ fn face_sums<const D: usize>(
     let (link_lo, link_hi) = (run.table(&g.link, D, 0), run.table(&g.link, D, 1));
     // w_D at the low face's centre (x_D on the edge, the others at the centre). w_D does not
     // depend on x_D, so it is also the high face's, to the bit.
-    let x_at = |t: usize| run.table(if t == D { &g.edge } else { &g.centre }, t, 0);
-    let (x, y, z) = (x_at(0), x_at(1)(0), x_at(2)(0));
+    let at_face = |t: usize| if t == D { &g.edge } else { &g.centre };
+    let x = run.table(at_face(0), 0, 0);
+    let (y, z) = (at_face(1)[1][run.p[1]], at_face(2)[2][run.p[2]]);
     let terms = |i: usize, beta: f64, vf_nb: f64, a: f64, n_nb: f64, link: f64| {
         face_terms(nu, n0[i], width(i), beta, vf_nb, a, n_nb, link)
     };
@@ -598,25 +600,14 @@ fn face_terms(
 /// around the centre, e = D + 1 (the per-cell form's [`vorticity`], one component).
 #[inline(always)]
 fn vorticity_squared<const D: usize>(g: &Grid, u: &[Vec<f64>; 3], run: &Run, w2: &mut [f64]) {
-    let e = (D + 1) % 3;
-    let (sd, se) = (g.stride[D] as isize, g.stride[e] as isize);
-    let edge = |od: isize, oe: isize| {
-        let o = od * sd + oe * se;
-        (
-            run.of(&u[D], o),
-            run.of(&u[D], o - se),
-            run.of(&u[e], o),
-            run.of(&u[e], o - sd),
-            run.table(&g.link, e, oe),
-            run.table(&g.link, D, od),
-        )
-    };
-    let edges = [edge(0, 0), edge(1, 0), edge(0, 1), edge(1, 1)];
-    for i in 0..run.m {
+    let (start, p, m) = (run.start, run.p, run.m);
+    let e00 = edge_stencil::<D>(g, u, start, p, m, 0, 0);
+    let e10 = edge_stencil::<D>(g, u, start, p, m, 1, 0);
+    let e01 = edge_stencil::<D>(g, u, start, p, m, 0, 1);
+    let e11 = edge_stencil::<D>(g, u, start, p, m, 1, 1);
+    for i in 0..m {
         let mut om = 0.0;
-        for (ud, ud_e, ue, ue_d, link_e, link_d) in &edges {
-            let dud_de = (ud[i] - ud_e[i]) / link_e(i);
-            let due_dd = (ue[i] - ue_d[i]) / link_d(i);
+        for (dud_de, due_dd) in [e00.at(i), e10.at(i), e01.at(i), e11.at(i)] {
             om += 0.25 * (due_dd - dud_de);
         }
         w2[i] += om * om;
