@@ -10,7 +10,10 @@
 //! RAYON_NUM_THREADS=1 valgrind --tool=callgrind target/release/examples/profile_sa 24 5
 //! (I_5 − I_1) / (4 · cells)
 //!
-//! cargo run --release -p flow --example profile_sa -- [cells_per_d=24] [steps=10]
+//! cargo run --release -p flow --example profile_sa -- [cells_per_d=24] [steps=10] [smagorinsky]
+//!
+//! `smagorinsky` swaps the closure for Smagorinsky (C_s = 0.17), same wall model: the
+//! whole-run check of its row loops.
 
 use flow::{FlowConfig, Fluid, GridSpec, Shape, Simulation, Turbulence, Wall, WallLayer};
 use std::time::Instant;
@@ -19,6 +22,10 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let cells_per_d: f64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(24.0);
     let steps: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(10);
+    let turbulence = match args.next().as_deref() {
+        Some("smagorinsky") => Turbulence::Smagorinsky { cs: 0.17 },
+        _ => Turbulence::SpalartAllmaras,
+    };
     let r = 0.5;
     let h = 2.0 * r / cells_per_d;
     let cfg = FlowConfig {
@@ -36,7 +43,7 @@ fn main() {
         },
         body: Shape::Sphere { radius: r },
         pivot: [0.0; 3],
-        turbulence: Turbulence::SpalartAllmaras,
+        turbulence,
         wall: Wall::Model(WallLayer::MixingLength),
     };
     let t0 = Instant::now();
