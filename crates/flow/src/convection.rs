@@ -9,6 +9,7 @@
 //! QUICK with WaterLily's median limiter (third-order on smooth data, bounded at extrema).
 
 use crate::grid::{Grid, PAD};
+use crate::simd::avx2_or_baseline;
 
 /// Rigid velocity of the grid (body) about the pivot.
 #[derive(Clone, Copy, Debug)]
@@ -65,39 +66,17 @@ pub fn add(g: &Grid, u: &[Vec<f64>; 3], d: usize, frame: &Frame, kp: usize, out:
     }
 }
 
-/// [`add`] for component `D`: the row loops compiled for AVX2 where the CPU has it (4 lanes
-/// instead of SSE2's 2; the same IEEE operations, no FMA, so the same bits), else for the
-/// baseline target.
-fn add_d<const D: usize, const ROT: bool>(
-    g: &Grid,
-    u: &[Vec<f64>; 3],
-    frame: &Frame,
-    kp: usize,
-    out: &mut [f64],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (checked just above).
-        unsafe { add_rows_avx2::<D, ROT>(g, u, frame, kp, out) };
-        return;
-    }
-    add_rows::<D, ROT>(g, u, frame, kp, out);
-}
-
-/// [`add_rows`] with AVX2 enabled.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn add_rows_avx2<const D: usize, const ROT: bool>(
-    g: &Grid,
-    u: &[Vec<f64>; 3],
-    frame: &Frame,
-    kp: usize,
-    out: &mut [f64],
-) {
-    add_rows::<D, ROT>(g, u, frame, kp, out);
+avx2_or_baseline! {
+    /// [`add`] for component `D`: the row loops compiled for AVX2 where the CPU has it (4 lanes
+    /// instead of SSE2's 2; the same IEEE operations, no FMA, so the same bits), else for the
+    /// baseline target.
+    fn add_d<const D: usize, const ROT: bool>(
+        g: &Grid,
+        u: &[Vec<f64>; 3],
+        frame: &Frame,
+        kp: usize,
+        out: &mut [f64],
+    ) => add_rows
 }
 
 /// Faces per row segment of [`add_rows`], plus one: the fluxes of one segment live in stack

@@ -7,6 +7,7 @@
 //! The no-slip wall correction (wall links) is applied in flow.rs.
 
 use crate::grid::{along_row, Grid, PAD};
+use crate::simd::avx2_or_baseline;
 
 /// out[plane] += ∇·(ν_eff (∇u_d + [ν_t ≠ 0]·∂_d u)) for component d, padded plane kp.
 /// `nu_t` (padded cells) is `None` for laminar flow.
@@ -29,32 +30,10 @@ pub fn add(
     }
 }
 
-/// Laminar [`add`] for component `D`: compiled for AVX2 where the CPU has it (the same IEEE
-/// operations on 4 lanes, no FMA: the same bits), else for the baseline target.
-fn laminar<const D: usize>(g: &Grid, ud: &[f64], nu: f64, kp: usize, out: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (checked just above).
-        unsafe { laminar_rows_avx2::<D>(g, ud, nu, kp, out) };
-        return;
-    }
-    laminar_rows::<D>(g, ud, nu, kp, out);
-}
-
-/// [`laminar_rows`] with AVX2 enabled.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn laminar_rows_avx2<const D: usize>(
-    g: &Grid,
-    ud: &[f64],
-    nu: f64,
-    kp: usize,
-    out: &mut [f64],
-) {
-    laminar_rows::<D>(g, ud, nu, kp, out);
+avx2_or_baseline! {
+    /// Laminar [`add`] for component `D`: compiled for AVX2 where the CPU has it (the same IEEE
+    /// operations on 4 lanes, no FMA: the same bits), else for the baseline target.
+    fn laminar<const D: usize>(g: &Grid, ud: &[f64], nu: f64, kp: usize, out: &mut [f64]) => laminar_rows
 }
 
 /// ν∇²u_D row by row (x-rows): stencil neighbours as slices of the row's length (no bounds
@@ -118,40 +97,17 @@ fn laminar_rows<const D: usize>(g: &Grid, ud: &[f64], nu: f64, kp: usize, out: &
     }
 }
 
-/// Eddy-viscosity [`add`] for component `D`: compiled for AVX2 where the CPU has it (the
-/// same IEEE operations on 4 lanes, no FMA: the same bits), else for the baseline target.
-fn eddy<const D: usize>(
-    g: &Grid,
-    u: &[Vec<f64>; 3],
-    nu: f64,
-    nt: &[f64],
-    kp: usize,
-    out: &mut [f64],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (checked just above).
-        unsafe { eddy_rows_avx2::<D>(g, u, nu, nt, kp, out) };
-        return;
-    }
-    eddy_rows::<D>(g, u, nu, nt, kp, out);
-}
-
-/// [`eddy_rows`] with AVX2 enabled.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn eddy_rows_avx2<const D: usize>(
-    g: &Grid,
-    u: &[Vec<f64>; 3],
-    nu: f64,
-    nt: &[f64],
-    kp: usize,
-    out: &mut [f64],
-) {
-    eddy_rows::<D>(g, u, nu, nt, kp, out);
+avx2_or_baseline! {
+    /// Eddy-viscosity [`add`] for component `D`: compiled for AVX2 where the CPU has it (the
+    /// same IEEE operations on 4 lanes, no FMA: the same bits), else for the baseline target.
+    fn eddy<const D: usize>(
+        g: &Grid,
+        u: &[Vec<f64>; 3],
+        nu: f64,
+        nt: &[f64],
+        kp: usize,
+        out: &mut [f64],
+    ) => eddy_rows
 }
 
 /// ∇·(ν_eff (∇u_D + ∂_D u)) row by row (x-rows), ν_eff = ν + ν_t: τ_DD at the two cell
@@ -276,28 +232,12 @@ impl<L: Fn(usize) -> f64> Edges<'_, L> {
     }
 }
 
-/// Smagorinsky ν_t = (C_s Δ)² |S|, |S| = √(2 S:S), Δ = (Δx Δy Δz)^{1/3}, at the cell centres of
-/// padded plane kp; off-diagonal strain from the mean of the four edges around each centre.
-/// Compiled for AVX2 where the CPU has it (the same IEEE operations on 4 lanes, no FMA: the
-/// same bits), else for the baseline target.
-pub fn smagorinsky(g: &Grid, u: &[Vec<f64>; 3], cs: f64, kp: usize, out: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (checked just above).
-        unsafe { smagorinsky_rows_avx2(g, u, cs, kp, out) };
-        return;
-    }
-    smagorinsky_rows(g, u, cs, kp, out);
-}
-
-/// [`smagorinsky_rows`] with AVX2 enabled.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn smagorinsky_rows_avx2(g: &Grid, u: &[Vec<f64>; 3], cs: f64, kp: usize, out: &mut [f64]) {
-    smagorinsky_rows(g, u, cs, kp, out);
+avx2_or_baseline! {
+    /// Smagorinsky ν_t = (C_s Δ)² |S|, |S| = √(2 S:S), Δ = (Δx Δy Δz)^{1/3}, at the cell centres of
+    /// padded plane kp; off-diagonal strain from the mean of the four edges around each centre.
+    /// Compiled for AVX2 where the CPU has it (the same IEEE operations on 4 lanes, no FMA: the
+    /// same bits), else for the baseline target.
+    pub fn smagorinsky(g: &Grid, u: &[Vec<f64>; 3], cs: f64, kp: usize, out: &mut [f64]) => smagorinsky_rows
 }
 
 /// Cells per run of [`smagorinsky_rows`]: Δ and S:S of a run live in stack buffers (2 × 1

@@ -23,6 +23,7 @@ use crate::grid::{Grid, Side, PAD};
 use crate::mask::{rigid_velocity, Mask};
 use crate::par;
 use crate::poisson::Poisson;
+use crate::simd::avx2_or_baseline;
 use crate::spalart_allmaras::SpalartAllmaras;
 use crate::wallmodel::{Profiles, WallModel};
 use crate::BodyState;
@@ -456,26 +457,10 @@ struct Ab2<'a> {
     c_old: f64,
 }
 
-/// [`ustar_rows`], compiled for AVX2 where the CPU has it (the same IEEE operations on 4
-/// lanes, no FMA: the same bits).
-fn ustar_plane<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (checked just above).
-        unsafe { ustar_rows_avx2::<D>(g, ab2, kp, out) };
-        return;
-    }
-    ustar_rows::<D>(g, ab2, kp, out);
-}
-
-/// [`ustar_rows`] with AVX2 enabled.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn ustar_rows_avx2<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &mut [f64]) {
-    ustar_rows::<D>(g, ab2, kp, out);
+avx2_or_baseline! {
+    /// [`ustar_rows`], compiled for AVX2 where the CPU has it (the same IEEE operations on 4
+    /// lanes, no FMA: the same bits).
+    fn ustar_plane<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &mut [f64]) => ustar_rows
 }
 
 /// u* on the D-faces of padded plane `kp` (`out`: that plane), row by row (x-rows): u^n,

@@ -24,6 +24,7 @@ pub mod mask;
 pub mod par;
 pub mod poisson;
 pub mod projection;
+mod simd;
 mod simulation;
 pub mod spalart_allmaras;
 #[cfg(test)]

@@ -19,36 +19,26 @@
 use crate::grid::{Grid, PAD};
 use crate::mask::Mask;
 use crate::par;
+use crate::simd::avx2_or_baseline;
 
 /// out_c = scale · (D_β u)_c on the Poisson (unpadded) cell layout.
 pub fn divergence(g: &Grid, mask: &Mask, u: &[Vec<f64>; 3], scale: f64, out: &mut [f64]) {
     let [nx, ny, _] = g.n;
     par::for_planes(out, nx * ny, 0..g.n[2], |k, o| {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            unsafe { divergence_rows_avx2(g, mask, u, scale, k, o) };
-            return;
-        }
-        divergence_rows(g, mask, u, scale, k, o);
+        divergence_plane(g, mask, u, scale, k, o)
     });
 }
 
-/// [`divergence_rows`] with AVX2 enabled.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn divergence_rows_avx2(
-    g: &Grid,
-    mask: &Mask,
-    u: &[Vec<f64>; 3],
-    scale: f64,
-    k: usize,
-    o: &mut [f64],
-) {
-    divergence_rows(g, mask, u, scale, k, o);
+avx2_or_baseline! {
+    /// [`divergence_rows`], compiled for AVX2 where the CPU has it (no FMA: the same bits).
+    fn divergence_plane(
+        g: &Grid,
+        mask: &Mask,
+        u: &[Vec<f64>; 3],
+        scale: f64,
+        k: usize,
+        o: &mut [f64],
+    ) => divergence_rows
 }
 
 /// [`divergence`] of unpadded plane `k` (`o`: that plane), row by row: the β u of the cell's
@@ -122,39 +112,16 @@ struct FaceArrays<'a> {
     inv_dist: &'a [f64],
 }
 
-/// [`correct_rows`], compiled for AVX2 where the CPU has it.
-fn correct_plane<const D: usize>(
-    g: &Grid,
-    f: &FaceArrays,
-    p: &[f64],
-    dt_over_rho: f64,
-    kp: usize,
-    o: &mut [f64],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (checked just above).
-        unsafe { correct_rows_avx2::<D>(g, f, p, dt_over_rho, kp, o) };
-        return;
-    }
-    correct_rows::<D>(g, f, p, dt_over_rho, kp, o);
-}
-
-/// [`correct_rows`] with AVX2 enabled.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn correct_rows_avx2<const D: usize>(
-    g: &Grid,
-    f: &FaceArrays,
-    p: &[f64],
-    dt_over_rho: f64,
-    kp: usize,
-    o: &mut [f64],
-) {
-    correct_rows::<D>(g, f, p, dt_over_rho, kp, o);
+avx2_or_baseline! {
+    /// [`correct_rows`], compiled for AVX2 where the CPU has it.
+    fn correct_plane<const D: usize>(
+        g: &Grid,
+        f: &FaceArrays,
+        p: &[f64],
+        dt_over_rho: f64,
+        kp: usize,
+        o: &mut [f64],
+    ) => correct_rows
 }
 
 /// [`correct`] for the D-faces of padded plane `kp` (`o`: that plane), row by row. Along a

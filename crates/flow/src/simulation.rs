@@ -5,6 +5,7 @@ use crate::flow::{self, Setup, State, Workspace};
 use crate::grid::{Grid, PAD};
 use crate::mask::{face_centre, Geometry, Mask};
 use crate::poisson::{Poisson, SolveStats};
+use crate::simd::avx2_or_baseline;
 use crate::{
     coupling, projection, BodyState, FlowConfig, FlowError, FreeBody, Shape, StepInfo, Wall,
 };
@@ -786,44 +787,23 @@ fn plane_max_rate(g: &Grid, u: &[Vec<f64>; 3], frame: &Frame, kp: usize) -> (f64
     best
 }
 
-/// [`plane_max_rate`] over the faces normal to `D`, folded into `best` in the per-face scan
-/// order (x fastest); true when it met a NaN (then `best` holds it and the scan stops).
-///
-/// Each x-row is first reduced without a branch per face: the rates are ≥ 0 or NaN, so their
-/// bit patterns order as the values do (a NaN above +∞) and an integer maximum of the bits
-/// vectorises. Only a row that holds a new maximum or a NaN is scanned again face by face,
-/// so `best` (value and first location) is exactly what the face-by-face scan gives.
-///
-/// Compiled for AVX2 where the CPU has it (the same operations on 4 lanes: the same bits).
-fn plane_max_rate_d<const D: usize>(
-    g: &Grid,
-    ud: &[f64],
-    frame: &Frame,
-    kp: usize,
-    best: &mut (f64, usize),
-) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (checked just above).
-        return unsafe { max_rate_rows_avx2::<D>(g, ud, frame, kp, best) };
-    }
-    max_rate_rows::<D>(g, ud, frame, kp, best)
-}
-
-/// [`max_rate_rows`] with AVX2 enabled.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn max_rate_rows_avx2<const D: usize>(
-    g: &Grid,
-    ud: &[f64],
-    frame: &Frame,
-    kp: usize,
-    best: &mut (f64, usize),
-) -> bool {
-    max_rate_rows::<D>(g, ud, frame, kp, best)
+avx2_or_baseline! {
+    /// [`plane_max_rate`] over the faces normal to `D`, folded into `best` in the per-face scan
+    /// order (x fastest); true when it met a NaN (then `best` holds it and the scan stops).
+    ///
+    /// Each x-row is first reduced without a branch per face: the rates are ≥ 0 or NaN, so their
+    /// bit patterns order as the values do (a NaN above +∞) and an integer maximum of the bits
+    /// vectorises. Only a row that holds a new maximum or a NaN is scanned again face by face,
+    /// so `best` (value and first location) is exactly what the face-by-face scan gives.
+    ///
+    /// Compiled for AVX2 where the CPU has it (the same operations on 4 lanes: the same bits).
+    fn plane_max_rate_d<const D: usize>(
+        g: &Grid,
+        ud: &[f64],
+        frame: &Frame,
+        kp: usize,
+        best: &mut (f64, usize),
+    ) -> bool => max_rate_rows
 }
 
 /// The body of [`plane_max_rate_d`].

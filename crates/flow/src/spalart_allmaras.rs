@@ -56,6 +56,7 @@ use crate::diffusion::edge_stencil;
 use crate::grid::{along_row, Grid, Side, PAD};
 use crate::mask::{Geometry, Mask};
 use crate::par;
+use crate::simd::avx2_or_baseline;
 use crate::wallmodel::{Profiles, WallModel};
 
 pub const C_B1: f64 = 0.1355;
@@ -377,27 +378,11 @@ struct RateInputs<'a> {
 /// nothing whatever the row length.
 const RUN: usize = 128;
 
-/// ν̃ⁿ⁺¹ of padded plane `kp` into `out` (that plane of `next`), compiled for AVX2 where the
-/// CPU has it (the same IEEE operations on 4 lanes instead of SSE2's 2, no FMA: the same
-/// bits), else for the baseline target.
-fn advance_plane(c: &RateInputs, dt: f64, kp: usize, out: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (checked just above).
-        unsafe { advance_rows_avx2(c, dt, kp, out) };
-        return;
-    }
-    advance_rows(c, dt, kp, out);
-}
-
-/// [`advance_rows`] with AVX2 enabled.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn advance_rows_avx2(c: &RateInputs, dt: f64, kp: usize, out: &mut [f64]) {
-    advance_rows(c, dt, kp, out);
+avx2_or_baseline! {
+    /// ν̃ⁿ⁺¹ of padded plane `kp` into `out` (that plane of `next`), compiled for AVX2 where the
+    /// CPU has it (the same IEEE operations on 4 lanes instead of SSE2's 2, no FMA: the same
+    /// bits), else for the baseline target.
+    fn advance_plane(c: &RateInputs, dt: f64, kp: usize, out: &mut [f64]) => advance_rows
 }
 
 /// One x-row run: `m` cells from padded index `start`, the first at padded `p`.
