@@ -8,7 +8,7 @@
 //! (∇·w = 0, so the conservative and advective forms agree). Face values are upwind-biased
 //! QUICK with WaterLily's median limiter (third-order on smooth data, bounded at extrema).
 
-use crate::grid::{Grid, PAD};
+use crate::grid::{row_slice, Grid, PAD};
 use crate::simd::avx2_or_baseline;
 
 /// Rigid velocity of the grid (body) about the pivot.
@@ -250,12 +250,6 @@ fn flux_row<const D: usize, const T: usize>(
         let a = 0.5 * (ta[i] + tb[i]) - w;
         out[i] = flux(a, m1[i], c0[i], p1[i], p2[i]);
     }
-}
-
-/// The `n` values of `v` from padded index `row + o` on: one stencil neighbour along a row.
-#[inline(always)]
-fn row_slice(v: &[f64], row: usize, o: isize, n: usize) -> &[f64] {
-    &v[(row as isize + o) as usize..][..n]
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 //! the cell centres, τ_de at the cell edges, ν at an edge is the mean of its four cells.
 //! The no-slip wall correction (wall links) is applied in flow.rs.
 
-use crate::grid::{along_row, Grid, PAD};
+use crate::grid::{along_row, row_slice, Grid, PAD};
 use crate::simd::avx2_or_baseline;
 
 /// out[plane] += ∇·(ν_eff (∇u_d + [ν_t ≠ 0]·∂_d u)) for component d, padded plane kp.
@@ -55,7 +55,7 @@ fn laminar_rows<const D: usize>(g: &Grid, ud: &[f64], nu: f64, kp: usize, out: &
     let link_xp = &g.link[0][PAD + 1..][..n];
     for jp in PAD..hi_y {
         let row = g.at(PAD, jp, kp);
-        let sl = |o: isize| &ud[(row as isize + o) as usize..][..n];
+        let sl = |o: isize| row_slice(ud, row, o, n);
         let (sd, se, sf) = (s[D] as isize, s[e] as isize, s[f] as isize);
         let (d_m, d_0, d_p) = (sl(-sd), sl(0), sl(sd));
         let (e_m, e_p, f_m, f_p) = (sl(-se), sl(se), sl(-sf), sl(sf));
@@ -158,12 +158,6 @@ fn eddy_rows<const D: usize>(
             o[i] += acc;
         }
     }
-}
-
-/// The `n` values of `v` from padded index `row + o` on: one stencil neighbour along a row.
-#[inline(always)]
-fn row_slice(v: &[f64], row: usize, o: isize, n: usize) -> &[f64] {
-    &v[(row as isize + o) as usize..][..n]
 }
 
 /// The stencil of an x-row of D-faces at their two D-t edges (t ≠ D): u_D, ν_t and u_t at

@@ -270,6 +270,14 @@ impl Grid {
     }
 }
 
+/// The `n` values of `v` from padded index `row + o` on: one stencil neighbour (offset `o`)
+/// of an x-row run starting at `row`, as a slice, so that the row kernels' loops need no
+/// bounds checks.
+#[inline(always)]
+pub(crate) fn row_slice(v: &[f64], row: usize, o: isize, n: usize) -> &[f64] {
+    &v[(row as isize + o) as usize..][..n]
+}
+
 /// One of the grid's 1-D tables (`edge`, `width`, `centre`, `link`) read along an x-row of
 /// `n` points whose first is at padded `p`: entry p_t + `off` of direction `t`, as a function
 /// of the point i of the row. Along x it varies from point to point (a slice of the row's

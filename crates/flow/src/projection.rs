@@ -16,7 +16,7 @@
 //! per-face forms (kept in the tests as the reference), so the result is the same to the
 //! bit; compiled for AVX2 where the CPU has it (no FMA: the same bits on 2 lanes or 4).
 
-use crate::grid::{Grid, PAD};
+use crate::grid::{row_slice, Grid, PAD};
 use crate::mask::Mask;
 use crate::par;
 use crate::simd::avx2_or_baseline;
@@ -143,15 +143,15 @@ fn correct_rows<const D: usize>(
     let n = end[0] - PAD;
     let base = kp * g.stride[2];
     // Pressure of the physical cells of padded row (jp, kp).
-    let cells = |jp: usize, kp: usize| span(p, nx * ((jp - PAD) + ny * (kp - PAD)), nx);
+    let cells = |jp: usize, kp: usize| row_slice(p, nx * ((jp - PAD) + ny * (kp - PAD)), 0, nx);
     let sym = |pd: usize| g.on_symmetry_face(D, pd);
     for jp in PAD..end[1] {
         let row = g.at(PAD, jp, kp);
         let o = &mut o[row - base..][..n];
         let (us, beta, inv) = (
-            span(f.ustar, row, n),
-            span(f.beta, row, n),
-            span(f.inv_dist, row, n),
+            row_slice(f.ustar, row, 0, n),
+            row_slice(f.beta, row, 0, n),
+            row_slice(f.inv_dist, row, 0, n),
         );
         let face = |i: usize, p_c: f64, p_lo: f64| {
             corrected(us[i], beta[i], inv[i], p_c, p_lo, dt_over_rho)
@@ -190,19 +190,13 @@ fn correct_rows<const D: usize>(
     }
 }
 
-/// The `n` values of `v` from index `start` on (one row's neighbours).
-#[inline(always)]
-fn span(v: &[f64], start: usize, n: usize) -> &[f64] {
-    &v[start..][..n]
-}
-
-/// [`span`] of each component's array (written out: `[0, 1, 2].map` stayed a call per row).
+/// [`row_slice`] of each component's array (written out: `[0, 1, 2].map` stayed a call per row).
 #[inline(always)]
 fn spans(a: &[Vec<f64>; 3], start: [usize; 3], n: usize) -> [&[f64]; 3] {
     [
-        span(&a[0], start[0], n),
-        span(&a[1], start[1], n),
-        span(&a[2], start[2], n),
+        row_slice(&a[0], start[0], 0, n),
+        row_slice(&a[1], start[1], 0, n),
+        row_slice(&a[2], start[2], 0, n),
     ]
 }
 

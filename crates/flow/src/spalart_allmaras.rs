@@ -398,7 +398,7 @@ impl Run {
     /// over it need no bounds checks.
     #[inline(always)]
     fn of<'a>(&self, v: &'a [f64], o: isize) -> &'a [f64] {
-        &v[(self.start as isize + o) as usize..][..self.m]
+        crate::grid::row_slice(v, self.start, o, self.m)
     }
 
     /// The 1-D table `tab` of direction `t` at padded index p_t + `off` for cell i of the
