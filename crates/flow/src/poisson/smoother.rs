@@ -1,14 +1,16 @@
 //! Row kernels of the operator (tables + irregular rows, `level.rs`): red-black Gauss–Seidel,
 //! residual fused with restriction, and the SPD product for CG.
 //!
-//! Each row is computed whole into a stack buffer from the 1-D tables (contiguous loads, so
-//! the loop vectorises), then the irregular cells of that row are recomputed from their own
-//! rows. Colour of cell (i, j, k) = (i + j + k) mod 2; the 7-point operator couples only
-//! cells of opposite colour. A half-sweep writes the cells of one colour, computed from the
-//! other colour only, so it gives the same bits for any order and any thread count. The
-//! buffered row also computes the other colour's cells (then discarded), which read the
-//! neighbouring planes' cells of the colour being written: the planes are therefore done in
-//! two waves, even then odd, so that no plane is read while another thread writes it.
+//! The residual and the operator compute each row whole into a stack buffer from the 1-D
+//! tables (contiguous loads, so the loop vectorises), then recompute the irregular cells of
+//! that row from their own rows. Colour of cell (i, j, k) = (i + j + k) mod 2; the 7-point
+//! operator couples only cells of opposite colour. A half-sweep writes the cells of one
+//! colour, computed from the other colour only, so it gives the same bits for any order and
+//! any thread count; it computes only its colour's cells (the AVX2 build 8 of them from 16
+//! loaded cells, deinterleaved by shuffles). Its vector stores rewrite the other colour's
+//! cells of the row with their own bits, and those are what the neighbouring planes read:
+//! the planes are therefore done in two waves, even then odd, so that no plane is read
+//! while another thread writes it.
 //! Pre-smoothing runs red then black, post-smoothing black then red, so the V-cycle is a
 //! symmetric operator (post-smoother = adjoint of the pre-smoother), as CG requires.
 
@@ -51,6 +53,7 @@ impl Real for f64 {
     }
 }
 
+#[cfg(test)]
 /// All ones at even indices, 0 at odd: `ALTERNATE[first..]` selects the cells i with
 /// i mod 2 = first of a row segment.
 static ALTERNATE: [u32; ROW + 1] = {
@@ -280,7 +283,9 @@ pub(super) fn half_sweep_isa(
         // threads. AVX2 only when the CPU has it (`Isa::detect`).
         unsafe {
             match isa {
-                Isa::Baseline => half_sweep_plane(level, xp.get(), b, colour, zero_start, k),
+                Isa::Baseline => {
+                    half_sweep_plane::<false>(level, xp.get(), b, colour, zero_start, k)
+                }
                 #[cfg(target_arch = "x86_64")]
                 Isa::Avx2 => half_sweep_plane_avx2(level, xp.get(), b, colour, zero_start, k),
             }
@@ -303,16 +308,225 @@ unsafe fn half_sweep_plane_avx2(
     zero_start: bool,
     k: usize,
 ) {
-    half_sweep_plane(level, x, b, colour, zero_start, k);
+    half_sweep_plane::<true>(level, x, b, colour, zero_start, k);
 }
 
-/// One plane k of a half-sweep.
+/// One plane k of a half-sweep: each row's cells of `colour` from the 1-D tables (the
+/// other colour is only read, or set to 0 from a zero start), then the plane's irregular
+/// cells of `colour` from their own rows.
+///
+/// # Safety
+/// `x` points to a level vector; no other thread writes planes k−1..=k+1 or reads plane k
+/// meanwhile (the waves of `for_planes`). With `avx2` the CPU must support AVX2.
+#[inline(always)]
+unsafe fn half_sweep_plane<const AVX2: bool>(
+    level: &Level,
+    x: *mut f32,
+    b: &[f32],
+    colour: usize,
+    zero_start: bool,
+    k: usize,
+) {
+    let n = level.n;
+    let [nx, ny, _] = n;
+    let t = &level.t32;
+    let irr = &level.irr;
+    for j in 0..ny {
+        let r = row_ctx(t, n, j, k);
+        if zero_start {
+            // The other colour is taken as 0 (x is garbage); this colour is overwritten.
+            std::ptr::write_bytes(x.add(r.c0), 0, nx);
+        }
+        let first = (colour + j + k) & 1;
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            colour_row_avx2(t, nx, &r, x, b, first, zero_start);
+            continue;
+        }
+        colour_row(t, nx, &r, x, b, first, zero_start);
+    }
+    for q in irr.plane_start[k]..irr.plane_start[k + 1] {
+        let c = irr.cell[q];
+        let ijk = irr_ijk(irr, q, k);
+        if (ijk[0] + ijk[1] + k) & 1 != colour {
+            continue;
+        }
+        let row = &irr.row32[q];
+        let s = if zero_start {
+            0.0
+        } else {
+            offdiag_cell(n, row, x, c, ijk)
+        };
+        *x.add(c) = if row[6] > 0.0 {
+            (b[c] * inv_volume(t, ijk) + s) / row[6]
+        } else {
+            0.0
+        };
+    }
+}
+
+/// Gauss–Seidel update of cell i of a row from the tables:
+/// x_i = (b_i/V_i + s_i)/diag_i with s_i = ((((y⁻ + y⁺) + z⁻) + z⁺) + x⁻) + x⁺ (each term
+/// off·x_nb, the x-terms the row's end cells lack left out), s_i = +0 from a zero start.
+///
+/// # Safety
+/// As [`half_sweep_plane`]; i < nx.
+#[inline(always)]
+unsafe fn colour_cell(
+    t: &Tables<f32>,
+    nx: usize,
+    r: &RowCtx<f32>,
+    x: *mut f32,
+    b: &[f32],
+    i: usize,
+    zero_start: bool,
+) {
+    let s = if zero_start {
+        0.0
+    } else {
+        let mut v = r.oy[0] * *x.add(r.ym + i)
+            + r.oy[1] * *x.add(r.yp + i)
+            + r.oz[0] * *x.add(r.zm + i)
+            + r.oz[1] * *x.add(r.zp + i);
+        if i > 0 {
+            v += t.off_lo[0][i] * *x.add(r.c0 + i - 1);
+        }
+        if i + 1 < nx {
+            v += t.off_hi[0][i] * *x.add(r.c0 + i + 1);
+        }
+        v
+    };
+    *x.add(r.c0 + i) = (b[r.c0 + i] * (t.inv_width[0][i] * r.ivyz) + s) / (t.diag[0][i] + r.dyz);
+}
+
+/// The cells first, first + 2, … of a row, one at a time (the baseline build).
+///
+/// # Safety
+/// As [`half_sweep_plane`].
+#[inline(always)]
+unsafe fn colour_row(
+    t: &Tables<f32>,
+    nx: usize,
+    r: &RowCtx<f32>,
+    x: *mut f32,
+    b: &[f32],
+    first: usize,
+    zero_start: bool,
+) {
+    for i in (first..nx).step_by(2) {
+        colour_cell(t, nx, r, x, b, i, zero_start);
+    }
+}
+
+/// [`colour_row`] with 8 cells of the colour per AVX2 block: a block covers the 16 cells
+/// e..e+16 (e of the colour, 1 ≤ e, e + 16 ≤ nx, so all 8 have both x-neighbours).
+/// `_mm256_shuffle_ps` with 0x88 picks the even cells of two 8-cell loads in the lane order
+/// e + (0, 2, 8, 10 | 4, 6, 12, 14); the same shuffle of the loads at e − 1 gives their x⁻
+/// neighbours, 0xDD of the loads at e their x⁺ neighbours (the other colour, odd cells),
+/// and `unpacklo/hi` interleave the results with those odd cells back into row order. The
+/// operations are [`colour_cell`]'s, lane by lane, in the same order (no FMA), so the bits
+/// are the baseline build's. The other colour is rewritten with its own bits: only this
+/// thread reads or writes plane k during the wave.
+///
+/// # Safety
+/// As [`half_sweep_plane`]; the CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn colour_row_avx2(
+    t: &Tables<f32>,
+    nx: usize,
+    r: &RowCtx<f32>,
+    x: *mut f32,
+    b: &[f32],
+    first: usize,
+    zero_start: bool,
+) {
+    use std::arch::x86_64::*;
+    // Even cells of the 16 from p, in the block's lane order.
+    macro_rules! evens {
+        ($p:expr) => {{
+            let p: *const f32 = $p;
+            _mm256_shuffle_ps::<0x88>(_mm256_loadu_ps(p), _mm256_loadu_ps(p.add(8)))
+        }};
+    }
+    let row = x.add(r.c0);
+    let bp = b.as_ptr().add(r.c0);
+    let [oy0, oy1] = r.oy.map(|v| _mm256_set1_ps(v));
+    let [oz0, oz1] = r.oz.map(|v| _mm256_set1_ps(v));
+    let (dyz, ivyz) = (_mm256_set1_ps(r.dyz), _mm256_set1_ps(r.ivyz));
+    // One block of 8 cells of the colour from e (a macro: a closure might not be compiled
+    // with this function's AVX2).
+    macro_rules! block {
+        ($e:expr) => {{
+            let e: usize = $e;
+            let other = if zero_start {
+                _mm256_setzero_ps()
+            } else {
+                _mm256_shuffle_ps::<0xDD>(
+                    _mm256_loadu_ps(row.add(e)),
+                    _mm256_loadu_ps(row.add(e + 8)),
+                )
+            };
+            let s = if zero_start {
+                _mm256_setzero_ps()
+            } else {
+                let mut s = _mm256_mul_ps(oy0, evens!(x.add(r.ym + e)));
+                s = _mm256_add_ps(s, _mm256_mul_ps(oy1, evens!(x.add(r.yp + e))));
+                s = _mm256_add_ps(s, _mm256_mul_ps(oz0, evens!(x.add(r.zm + e))));
+                s = _mm256_add_ps(s, _mm256_mul_ps(oz1, evens!(x.add(r.zp + e))));
+                let xm = evens!(row.add(e - 1));
+                let ol = evens!(t.off_lo[0].as_ptr().add(e));
+                s = _mm256_add_ps(s, _mm256_mul_ps(ol, xm));
+                let oh = evens!(t.off_hi[0].as_ptr().add(e));
+                _mm256_add_ps(s, _mm256_mul_ps(oh, other))
+            };
+            let iw = evens!(t.inv_width[0].as_ptr().add(e));
+            let bv = _mm256_mul_ps(evens!(bp.add(e)), _mm256_mul_ps(iw, ivyz));
+            let rhs = _mm256_add_ps(bv, s);
+            let diag = _mm256_add_ps(evens!(t.diag[0].as_ptr().add(e)), dyz);
+            let v = _mm256_div_ps(rhs, diag);
+            _mm256_storeu_ps(row.add(e), _mm256_unpacklo_ps(v, other));
+            _mm256_storeu_ps(row.add(e + 8), _mm256_unpackhi_ps(v, other));
+        }};
+    }
+    let mut e = first;
+    if e == 0 {
+        // Cell 0 has no x⁻ neighbour.
+        colour_cell(t, nx, r, x, b, 0, zero_start);
+        e = 2;
+    }
+    // The blocks: from e on, the last one moved back to end at nx − 1 or nx − 2 (by the
+    // colour's parity) where the row does not split into whole blocks. A moved block
+    // overlaps the one before it, which only recomputes cells of the colour from the same
+    // other-colour cells, giving the same bits: it is idempotent.
+    let blocks_end = if nx >= e + 16 {
+        let last = nx - 16 - ((nx - 16 - e) & 1);
+        while e < last {
+            block!(e);
+            e += 16;
+        }
+        block!(last);
+        last + 16
+    } else {
+        e
+    };
+    e = blocks_end;
+    while e < nx {
+        colour_cell(t, nx, r, x, b, e, zero_start);
+        e += 2;
+    }
+}
+
+/// One plane k of a half-sweep as it was computed before the colour-only rows: each row
+/// segment whole (both colours) into a buffer, then blended. Kept as the reference of the
+/// bit-for-bit test.
 ///
 /// # Safety
 /// `x` points to a level vector; no other thread writes planes k−1..=k+1 or reads plane k
 /// meanwhile (the waves of `for_planes`).
-#[inline(always)]
-unsafe fn half_sweep_plane(
+#[cfg(test)]
+unsafe fn half_sweep_plane_full_rows(
     level: &Level,
     x: *mut f32,
     b: &[f32],
@@ -376,6 +590,22 @@ unsafe fn half_sweep_plane(
         } else {
             0.0
         };
+    }
+}
+
+/// [`half_sweep`] through [`half_sweep_plane_full_rows`] (serial), the test's reference.
+#[cfg(test)]
+pub(super) fn half_sweep_full_rows(
+    level: &Level,
+    x: &mut [f32],
+    b: &[f32],
+    colour: usize,
+    zero_start: bool,
+) {
+    assert!(x.len() == level.cells() && b.len() == level.cells());
+    for k in 0..level.n[2] {
+        // SAFETY: x holds the level's cells; one thread.
+        unsafe { half_sweep_plane_full_rows(level, x.as_mut_ptr(), b, colour, zero_start, k) };
     }
 }
 

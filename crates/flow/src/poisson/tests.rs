@@ -542,3 +542,54 @@ fn poisson_avx2_kernels_match_the_baseline_bit_for_bit() {
         );
     }
 }
+
+#[test]
+/// The colour-only half-sweep (both builds) gives the bits of the full-row form it replaced
+/// (each row segment computed whole, both colours, then blended): from a zero start and not,
+/// both colours, rows whose length leaves 0–15 cells after the 16-cell AVX2 blocks (nx from
+/// 1 to 41, and 600: longer than the old form's 512-cell segments; stretched, with a
+/// sphere's irregular rows), and an iterate with signed zeros
+/// (an update must not turn −0 into +0 or the reverse).
+fn colour_only_half_sweep_matches_the_full_row_form_bit_for_bit() {
+    use super::level::Level;
+    use super::smoother::{half_sweep_full_rows, half_sweep_isa, Isa};
+    for n in [1usize, 2, 3, 5, 16, 17, 18, 23, 33, 41, 600] {
+        let (mut g, _) = case(Case::StretchedSphere, 8);
+        g.widths[0] = stretched_widths(n.div_ceil(2), n / 2, 2.0 / 8.0, 1.1);
+        g.n[0] = n;
+        let beta = sphere_apertures(&g, 0.5);
+        let fine = Level::finest(
+            g.n,
+            g.widths.clone(),
+            g.boundary,
+            [&beta[0], &beta[1], &beta[2]],
+        );
+        let cells = fine.cells();
+        let rhs = random_rhs(2 * cells);
+        let b: Vec<f32> = rhs[..cells].iter().map(|v| *v as f32).collect();
+        let mut x0: Vec<f32> = rhs[cells..].iter().map(|v| *v as f32).collect();
+        for (c, v) in x0.iter_mut().enumerate() {
+            if c % 7 == 3 {
+                *v = if c % 2 == 0 { -0.0 } else { 0.0 };
+            }
+        }
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let mut isas = vec![Isa::Baseline];
+        if Isa::detect() != Isa::Baseline {
+            isas.push(Isa::detect());
+        }
+        for (colour, zero_start) in [(0, true), (1, true), (0, false), (1, false)] {
+            let mut reference = x0.clone();
+            half_sweep_full_rows(&fine, &mut reference, &b, colour, zero_start);
+            for &isa in &isas {
+                let mut x = x0.clone();
+                half_sweep_isa(isa, &fine, &mut x, &b, colour, zero_start);
+                assert!(
+                    bits(&x) == bits(&reference),
+                    "nx = {n}, colour {colour}, zero start {zero_start}, {isa:?}: \
+                     the colour-only half-sweep differs from the full-row form"
+                );
+            }
+        }
+    }
+}
