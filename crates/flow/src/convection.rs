@@ -121,7 +121,6 @@ fn add_rows_in<const D: usize, const ROT: bool, const S: usize>(
     let base = kp * s[2];
     let lo = PAD;
     let hi_x = PAD + g.n[0] + usize::from(D == 0);
-    let hi_y = PAD + g.n[1] + usize::from(D == 1);
     let n = hi_x - lo;
     let omega = [frame.v[3], frame.v[4], frame.v[5]];
     let (ue, uf) = (&u[e][..], &u[f][..]);
@@ -149,8 +148,8 @@ fn add_rows_in<const D: usize, const ROT: bool, const S: usize>(
             kp,
             by_lo,
         );
-        for jp in lo..hi_y {
-            let row = g.at(ip0, jp, kp);
+        for (jp, row) in g.face_rows(D, kp) {
+            let row = row + seg;
             flux_row::<D, 0>(g, u, frame, row - 1, ip0 - 1, jp, kp, &mut bx[..m + 1]);
             flux_row::<D, 1>(g, u, frame, row, ip0, jp, kp, by_hi);
             flux_row::<D, 2>(g, u, frame, row, ip0, jp, kp, &mut bz_hi[..m]);

@@ -46,15 +46,13 @@ fn laminar_rows<const D: usize>(g: &Grid, ud: &[f64], nu: f64, kp: usize, out: &
     let s = g.stride;
     let base = kp * s[2];
     let hi_x = PAD + g.n[0] + usize::from(D == 0);
-    let hi_y = PAD + g.n[1] + usize::from(D == 1);
     let n = hi_x - PAD;
     // x-tables at padded ip = PAD + i (and ip − 1, ip + 1).
     let width_x = &g.width[0][PAD..][..n];
     let width_xm = &g.width[0][PAD - 1..][..n];
     let link_x = &g.link[0][PAD..][..n];
     let link_xp = &g.link[0][PAD + 1..][..n];
-    for jp in PAD..hi_y {
-        let row = g.at(PAD, jp, kp);
+    for (jp, row) in g.face_rows(D, kp) {
         let sl = |o: isize| row_slice(ud, row, o, n);
         let (sd, se, sf) = (s[D] as isize, s[e] as isize, s[f] as isize);
         let (d_m, d_0, d_p) = (sl(-sd), sl(0), sl(sd));
@@ -130,11 +128,9 @@ fn eddy_rows<const D: usize>(
     let s = g.stride;
     let base = kp * s[2];
     let hi_x = PAD + g.n[0] + usize::from(D == 0);
-    let hi_y = PAD + g.n[1] + usize::from(D == 1);
     let n = hi_x - PAD;
     let sd = s[D] as isize;
-    for jp in PAD..hi_y {
-        let row = g.at(PAD, jp, kp);
+    for (jp, row) in g.face_rows(D, kp) {
         let p = [PAD, jp, kp];
         let ud = &u[D][..];
         let sl = |v, o| row_slice(v, row, o, n);
@@ -248,11 +244,11 @@ fn smagorinsky_rows(g: &Grid, u: &[Vec<f64>; 3], cs: f64, kp: usize, out: &mut [
     let base = kp * g.stride[2];
     let (lo, hi) = (PAD, PAD + g.n[0]);
     let (mut delta, mut ss) = ([0.0; RUN], [0.0; RUN]);
-    for jp in PAD..PAD + g.n[1] {
+    for (jp, row0) in g.cell_rows(kp) {
         let mut ip = lo;
         while ip < hi {
             let (p, m) = ([ip, jp, kp], (hi - ip).min(RUN));
-            let row = g.at(ip, jp, kp);
+            let row = row0 + (ip - lo);
             let (wx, wy, wz) = (&g.width[0][ip..][..m], g.width[1][jp], g.width[2][kp]);
             for (dl, &w0) in delta[..m].iter_mut().zip(wx) {
                 *dl = (w0 * wy * wz).cbrt();

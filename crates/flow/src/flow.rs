@@ -440,8 +440,8 @@ pub(crate) fn predict(
 fn zero_face_rows(g: &Grid, d: usize, kp: usize, out: &mut [f64]) {
     let end = g.face_end(d);
     let base = kp * g.stride[2];
-    for jp in PAD..end[1] {
-        let row = g.at(PAD, jp, kp) - base;
+    for (_, row) in g.face_rows(d, kp) {
+        let row = row - base;
         out[row..][..end[0] - PAD].fill(0.0);
     }
 }
@@ -475,8 +475,7 @@ fn ustar_rows<const D: usize>(g: &Grid, ab2: &Ab2, kp: usize, out: &mut [f64]) {
     let base = kp * g.stride[2];
     let (dt, c_new, c_old) = (ab2.dt, ab2.c_new, ab2.c_old);
     let sym = |pd: usize| g.on_symmetry_face(D, pd);
-    for jp in PAD..end[1] {
-        let row = g.at(PAD, jp, kp);
+    for (jp, row) in g.face_rows(D, kp) {
         let o = &mut out[row - base..][..n];
         if D != 0 && sym(if D == 1 { jp } else { kp }) {
             o.fill(0.0);

@@ -215,6 +215,30 @@ impl Grid {
         PAD..PAD + self.n[d]
     }
 
+    /// The x-rows of padded plane `kp` of the box `PAD..hi` (exclusive), in storage order:
+    /// each row's padded jp and the padded index of its first point (ip = PAD); a row holds
+    /// `hi[0] − PAD` points. The step's kernels loop over these rows (through
+    /// [`Grid::face_rows`] and [`Grid::cell_rows`]) and run each row as one slice loop,
+    /// which vectorises; the point iterator ([`Grid::points`]) serves the loops outside the
+    /// step, where an index per point costs nothing that matters.
+    #[inline(always)]
+    pub fn rows(&self, hi: [usize; 3], kp: usize) -> impl Iterator<Item = (usize, usize)> {
+        let (s1, s2) = (self.stride[1], self.stride[2]);
+        (PAD..hi[1]).map(move |jp| (jp, PAD + s1 * jp + s2 * kp))
+    }
+
+    /// The rows of the faces normal to `d` in padded plane `kp` ([`Grid::rows`]).
+    #[inline(always)]
+    pub fn face_rows(&self, d: usize, kp: usize) -> impl Iterator<Item = (usize, usize)> {
+        self.rows(self.face_end(d), kp)
+    }
+
+    /// The rows of the physical cells in padded plane `kp` ([`Grid::rows`]).
+    #[inline(always)]
+    pub fn cell_rows(&self, kp: usize) -> impl Iterator<Item = (usize, usize)> {
+        self.rows([PAD + self.n[0], PAD + self.n[1], PAD + self.n[2]], kp)
+    }
+
     /// The points of the padded box `lo..hi` (exclusive) in storage order, x fastest.
     pub fn points(&self, lo: [usize; 3], hi: [usize; 3]) -> Points {
         Points::new(lo, hi, self.stride)

@@ -52,10 +52,8 @@ fn divergence_rows(g: &Grid, mask: &Mask, u: &[Vec<f64>; 3], scale: f64, k: usiz
     let kp = k + PAD;
     let wx = &g.width[0][PAD..][..nx];
     let wz = g.width[2][kp];
-    for (j, o) in o.chunks_exact_mut(nx).enumerate() {
-        let jp = j + PAD;
+    for ((jp, row), o) in g.cell_rows(kp).zip(o.chunks_exact_mut(nx)) {
         let wy = g.width[1][jp];
-        let row = g.at(PAD, jp, kp);
         // β and u at the low (offset 0) and high (offset s_d) d-face of each cell of the row.
         let (lo, hi) = ([row; 3], [row + s[0], row + s[1], row + s[2]]);
         let (b_lo, b_hi) = (spans(&mask.beta, lo, nx), spans(&mask.beta, hi, nx));
@@ -145,8 +143,7 @@ fn correct_rows<const D: usize>(
     // Pressure of the physical cells of padded row (jp, kp).
     let cells = |jp: usize, kp: usize| row_slice(p, nx * ((jp - PAD) + ny * (kp - PAD)), 0, nx);
     let sym = |pd: usize| g.on_symmetry_face(D, pd);
-    for jp in PAD..end[1] {
-        let row = g.at(PAD, jp, kp);
+    for (jp, row) in g.face_rows(D, kp) {
         let o = &mut o[row - base..][..n];
         let (us, beta, inv) = (
             row_slice(f.ustar, row, 0, n),

@@ -571,8 +571,7 @@ impl Simulation {
                     if kp >= hi[2] {
                         continue;
                     }
-                    for jp in PAD..hi[1] {
-                        let row = g.at(PAD, jp, kp);
+                    for (_, row) in g.face_rows(d, kp) {
                         let ur = &u[d][row..][..hi[0] - PAD];
                         // A branch-free scan of the row first (it vectorises); the row is
                         // searched face by face only when it holds a NaN or beats the best,
@@ -825,8 +824,7 @@ fn max_rate_rows<const D: usize>(
     // Faces whose width is width_x[i]; along x the last face takes the last cell's width.
     let n_direct = if D == 0 { n - 1 } else { n };
     let cz = g.centre[2][kp];
-    for jp in PAD..hi[1] {
-        let row = g.at(PAD, jp, kp);
+    for (jp, row) in g.face_rows(D, kp) {
         let ur = &ud[row..][..n];
         let cy = g.centre[1][jp];
         let w_row = g.width[D][[PAD, jp, kp][D].min(PAD + g.n[D] - 1)];

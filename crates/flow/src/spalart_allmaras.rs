@@ -463,11 +463,11 @@ fn advance_rows(c: &RateInputs, dt: f64, kp: usize, out: &mut [f64]) {
         g: [0.0; RUN],
         root: [0.0; RUN],
     };
-    for jp in g.cell_range(1) {
+    for (jp, row) in g.cell_rows(kp) {
         let mut ip = lo;
         while ip < hi {
             let run = Run {
-                start: g.at(ip, jp, kp),
+                start: row + (ip - lo),
                 p: [ip, jp, kp],
                 m: (hi - ip).min(RUN),
             };
