@@ -26,9 +26,36 @@ impl Frame {
     }
 }
 
+/// The median of a, b, c as `a.max(b).min(a.min(b).max(c))`, with [`max`] and [`min`] for
+/// `f64::max` and `f64::min`.
 #[inline(always)]
 fn median(a: f64, b: f64, c: f64) -> f64 {
-    a.max(b).min(a.min(b).max(c))
+    min(max(a, b), max(min(a, b), c))
+}
+
+/// `x.max(y)` for operands that are not NaN, bit for bit, ±0 ties included: the x86 code of
+/// `f64::max` (LLVM's maxnum) is `isnan(x) ? y : (y > x ? y : x)`, and this is its second
+/// half, one `maxpd` where `f64::max` adds a NaN test and a blend (half of the AVX2
+/// convection's instructions were the limiter's; a unit test compares the two on ties of
+/// signed zeros and on random operands). A NaN operand can give another result than
+/// `f64::max` (a NaN in u is caught by the step's max-|u| scan either way).
+#[inline(always)]
+fn max(x: f64, y: f64) -> f64 {
+    if y > x {
+        y
+    } else {
+        x
+    }
+}
+
+/// `x.min(y)` for operands that are not NaN, bit for bit (as [`max`]: `y < x ? y : x`).
+#[inline(always)]
+fn min(x: f64, y: f64) -> f64 {
+    if y < x {
+        y
+    } else {
+        x
+    }
 }
 
 /// QUICK face value from far-upwind, upwind and downwind nodes, with WaterLily's limiter.
@@ -255,6 +282,87 @@ fn flux_row<const D: usize, const T: usize>(
 mod tests {
     use super::*;
     use crate::grid::Side;
+
+    /// The limiter's median through `f64::max`/`f64::min`, as it was written before.
+    #[inline(always)]
+    fn median_std(a: f64, b: f64, c: f64) -> f64 {
+        a.max(b).min(a.min(b).max(c))
+    }
+
+    /// Both medians over arrays (loops that vectorise), one after the other.
+    #[inline(always)]
+    fn medians(a: &[f64], b: &[f64], c: &[f64], fast: &mut [f64], std: &mut [f64]) {
+        for i in 0..a.len() {
+            fast[i] = median(a[i], b[i], c[i]);
+        }
+        for i in 0..a.len() {
+            std[i] = median_std(a[i], b[i], c[i]);
+        }
+    }
+
+    crate::simd::avx2_or_baseline! {
+        fn medians_best(a: &[f64], b: &[f64], c: &[f64], fast: &mut [f64], std: &mut [f64])
+            => medians
+    }
+
+    #[test]
+    /// The limiter's `max`/`min` give the bits of `f64::max`/`f64::min` for every ordering
+    /// of values with ties, signed zeros among them (+0 against −0 is where a select and
+    /// IEEE maxNum may differ), and for random operands: scalar, in the baseline build's
+    /// vector loop and in the AVX2 build's.
+    fn limiter_min_max_match_the_std_ones_bit_for_bit() {
+        let vals = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-300,
+            -1e-300,
+            2.5,
+            -7.0,
+            f64::MAX,
+            f64::MIN,
+        ];
+        let (mut a, mut b, mut c) = (Vec::new(), Vec::new(), Vec::new());
+        for &x in &vals {
+            for &y in &vals {
+                assert_eq!(max(x, y).to_bits(), x.max(y).to_bits(), "max({x:?}, {y:?})");
+                assert_eq!(min(x, y).to_bits(), x.min(y).to_bits(), "min({x:?}, {y:?})");
+                for &z in &vals {
+                    a.push(x);
+                    b.push(y);
+                    c.push(z);
+                }
+            }
+        }
+        let mut seed: u64 = 12345;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for _ in 0..4096 {
+            a.push(next());
+            b.push(next());
+            c.push(next());
+        }
+        let n = a.len();
+        for run in [medians, medians_best] {
+            let (mut fast, mut std) = (vec![0.0; n], vec![0.0; n]);
+            run(&a, &b, &c, &mut fast, &mut std);
+            for i in 0..n {
+                assert_eq!(
+                    fast[i].to_bits(),
+                    std[i].to_bits(),
+                    "median({:?}, {:?}, {:?})",
+                    a[i],
+                    b[i],
+                    c[i]
+                );
+            }
+        }
+    }
 
     /// The per-face form the row loops replaced (one face at a time, w from the frame at each
     /// face, a branch per flux): the reference the row form must reproduce bit for bit.
