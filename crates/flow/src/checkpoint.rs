@@ -5,7 +5,10 @@
 //! has `Wall::Model`. Format 5 adds a flags word after the grid size (bit 0: wall-model
 //! columns, bit 1: the Spalart–Allmaras ν̃, which follows the other fields), so that a file
 //! of another closure or wall is refused by name. Formats 3 and 4 (no ν̃) are still read for
-//! cases without Spalart–Allmaras. ν_t is derived from ν̃ after the load (not saved).
+//! cases without Spalart–Allmaras. Under Spalart–Allmaras ν_t is derived from ν̃ after the
+//! load (not saved); flag bit 2 (2026-12-24) marks Smagorinsky's ν_t of the last predictor,
+//! saved after ν̃, which `cfl_dt` reads before the next step (a format-5 file of a
+//! Smagorinsky case written before then lacks it and is refused by its flags).
 //!
 //! Writer and reader take the flow's [`State`] as a whole: its scalars (`State::scalars`)
 //! and its arrays in one fixed order (`State::arrays`, `State::arrays_mut`, one list), so a
@@ -27,7 +30,7 @@ const MAGIC_3: &[u8; 8] = b"FLOWCKP3";
 /// What the flags of a checkpoint say it holds, for the error message.
 fn describe(flags: u64) -> String {
     format!(
-        "{}, {}",
+        "{}, {}, {}",
         if flags & 1 != 0 {
             "wall model columns"
         } else {
@@ -37,6 +40,11 @@ fn describe(flags: u64) -> String {
             "Spalart–Allmaras ν̃"
         } else {
             "no Spalart–Allmaras"
+        },
+        if flags & 4 != 0 {
+            "Smagorinsky ν_t"
+        } else {
+            "no Smagorinsky"
         }
     )
 }
@@ -134,6 +142,10 @@ fn decode(bytes: &[u8], n: [usize; 3], state: &mut State) -> Result<(), FlowErro
         return Err(bad(
             "checkpoint format 3/4 predates Spalart–Allmaras (it holds no ν̃): a SpalartAllmaras case cannot continue from it",
         ));
+    } else if want & 4 != 0 {
+        return Err(bad(
+            "checkpoint format 3/4 holds no Smagorinsky ν_t: a Smagorinsky case cannot continue from it",
+        ));
     }
     let steps = r.u64()?;
     let mut scalars = [0.0; STATE_SCALARS];
@@ -167,6 +179,11 @@ mod tests {
     /// A state of the given shape filled from a pseudo-random stream (finite values, so that
     /// `==` compares bits but for the sign of zero, which the stream does not produce).
     fn state(len: usize, cells: usize, wall: usize, sa: bool, seed: u64) -> State {
+        state_les(len, cells, wall, sa, false, seed)
+    }
+
+    /// [`state`] with Smagorinsky's ν_t when `les`.
+    fn state_les(len: usize, cells: usize, wall: usize, sa: bool, les: bool, seed: u64) -> State {
         let mut seed = seed;
         let mut rnd = || {
             seed = seed
@@ -185,6 +202,7 @@ mod tests {
                 v_prev: v(wall),
             }),
             nu_tilde: sa.then(|| v(len)),
+            nu_t_les: les.then(|| v(len)),
             body: BodyState {
                 q: std::array::from_fn(|i| i as f64 + 0.25),
                 v: std::array::from_fn(|i| i as f64 - 0.75),
@@ -214,6 +232,13 @@ mod tests {
             let mut other = state(300, 12, if wall > 0 { 0 } else { 41 }, sa, 7);
             assert!(decode(&bytes, n, &mut other).is_err());
         }
+        // Smagorinsky's ν_t (bit 2): round trip, and refused by a case without it.
+        let a = state_les(300, 12, 0, false, true, 10);
+        let mut b = state_les(300, 12, 0, false, true, 11);
+        decode(&encode(n, &a), n, &mut b).unwrap();
+        assert_eq!(a, b);
+        let mut laminar = state(300, 12, 0, false, 12);
+        assert!(decode(&encode(n, &a), n, &mut laminar).is_err());
         // No Δt yet (before the first step) is written as NaN and read back as None.
         let mut a = state(300, 12, 0, false, 8);
         a.dt_prev = None;

@@ -79,6 +79,11 @@ pub(crate) struct State {
     pub wall: Option<Profiles>,
     /// Spalart–Allmaras ν̃ at the cells (padded, ghosts filled), None without it.
     pub nu_tilde: Option<Vec<f64>>,
+    /// Smagorinsky's ν_t at the cells (padded, ghosts filled), formed from u^n by the last
+    /// predictor; None without Smagorinsky. The next step forms its own, but `cfl_dt`'s
+    /// viscous limit reads this one between steps, so a resumed run needs it to choose the
+    /// same Δt (under Spalart–Allmaras ν_t is derived from ν̃ and is not state).
+    pub nu_t_les: Option<Vec<f64>>,
     pub body: BodyState,
     /// Simulated time [s].
     pub time: f64,
@@ -93,7 +98,8 @@ pub(crate) struct State {
 /// The checkpointed arrays of a [`State`] in their file order, as shared (`&`) or mutable
 /// (`&mut`) references: one list for the writer and the reader, so that an array cannot be
 /// saved and not loaded, or the other way round. The order is format 5's (checkpoint.rs):
-/// u, R^{n−1}, p, p_0, then the wall-model profiles (t^n, t^{n−1}), then ν̃.
+/// u, R^{n−1}, p, p_0, then the wall-model profiles (t^n, t^{n−1}), then ν̃, then
+/// Smagorinsky's ν_t.
 macro_rules! state_arrays {
     ($state:expr, $($r:tt)+) => {{
         let s = $state;
@@ -105,6 +111,9 @@ macro_rules! state_arrays {
             v.push($($r)+ w.v_prev);
         }
         if let Some(nt) = $($r)+ s.nu_tilde {
+            v.push(nt);
+        }
+        if let Some(nt) = $($r)+ s.nu_t_les {
             v.push(nt);
         }
         v
@@ -129,6 +138,7 @@ impl State {
                 .sa
                 .as_ref()
                 .map(|sa| sa.initial_nu_tilde(&setup.grid, &setup.mask)),
+            nu_t_les: setup.cs.map(|_| z()),
             body: BodyState::default(),
             time: 0.0,
             steps: 0,
@@ -148,9 +158,12 @@ impl State {
         state_arrays!(self, &mut)
     }
 
-    /// Which optional arrays the state holds: bit 0 the wall-model profiles, bit 1 ν̃.
+    /// Which optional arrays the state holds: bit 0 the wall-model profiles, bit 1 ν̃, bit 2
+    /// Smagorinsky's ν_t.
     pub fn flags(&self) -> u64 {
-        u64::from(self.wall.is_some()) | (u64::from(self.nu_tilde.is_some()) << 1)
+        u64::from(self.wall.is_some())
+            | (u64::from(self.nu_tilde.is_some()) << 1)
+            | (u64::from(self.nu_t_les.is_some()) << 2)
     }
 
     /// The scalars in checkpoint order: t, Δt_prev (NaN: none), q, v, a, force, pressure
@@ -188,7 +201,8 @@ pub(crate) struct Workspace {
     pub ustar: [Vec<f64>; 3],
     /// R^n being formed (then swapped into the state's R^{n−1}).
     pub rhs: [Vec<f64>; 3],
-    /// Eddy viscosity at the cells (padded; empty when laminar).
+    /// Spalart–Allmaras' eddy viscosity ν̃ f_v1 at the cells (padded; empty otherwise:
+    /// Smagorinsky's is `State::nu_t_les`).
     pub nu_t: Vec<f64>,
     /// ν̃ⁿ⁺¹ being formed (Spalart–Allmaras; empty otherwise).
     pub nu_tilde_next: Vec<f64>,
@@ -209,11 +223,7 @@ impl Workspace {
         let mut work = Self {
             ustar: [z(), z(), z()],
             rhs: [z(), z(), z()],
-            nu_t: if setup.cs.is_some() || setup.sa.is_some() {
-                z()
-            } else {
-                Vec::new()
-            },
+            nu_t: if setup.sa.is_some() { z() } else { Vec::new() },
             nu_tilde_next: state.nu_tilde.clone().unwrap_or_default(),
             wall_load: [0.0; 6],
             rhs_p: vec![0.0; g.cells()],
@@ -336,19 +346,14 @@ pub(crate) fn predict(
     }
     let g = &setup.grid;
     let plane = g.stride[2];
-    if let Some(cs) = setup.cs {
+    if let (Some(cs), Some(nt)) = (setup.cs, &mut state.nu_t_les) {
         let u = &state.u;
-        par::for_planes(&mut work.nu_t, plane, PAD..PAD + g.n[2], |kp, out| {
+        par::for_planes(nt, plane, PAD..PAD + g.n[2], |kp, out| {
             diffusion::smagorinsky(g, u, cs, kp, out)
         });
-        fill_cell_ghosts(g, &mut work.nu_t);
+        fill_cell_ghosts(g, nt);
     }
-    // Empty unless a closure is on (Smagorinsky above, or Spalart–Allmaras).
-    let nu_t = if work.nu_t.is_empty() {
-        None
-    } else {
-        Some(&work.nu_t[..])
-    };
+    let nu_t = eddy_viscosity(&state.nu_t_les, &work.nu_t);
     let (c_new, c_old) = match state.dt_prev {
         Some(dtp) => {
             let r = dt / dtp;
@@ -427,6 +432,17 @@ pub(crate) fn predict(
         *us = (*us + dt * num) / (1.0 + dt * den);
     }
     std::mem::swap(&mut work.rhs, &mut state.rhs_prev);
+}
+
+/// The eddy viscosity at the cells the step uses (padded): Smagorinsky's from the state,
+/// Spalart–Allmaras' from the workspace; None when laminar.
+/// (`les`: `State::nu_t_les`, `sa`: `Workspace::nu_t`.)
+pub(crate) fn eddy_viscosity<'a>(les: &'a Option<Vec<f64>>, sa: &'a [f64]) -> Option<&'a [f64]> {
+    match les {
+        Some(nt) => Some(nt),
+        None if !sa.is_empty() => Some(sa),
+        None => None,
+    }
 }
 
 /// Zero the d-faces of padded plane `kp` (`out`: that plane of R), row by row: the entries

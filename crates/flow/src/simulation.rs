@@ -226,7 +226,7 @@ impl Simulation {
     /// Smagorinsky from the last predictor's u^n, under Spalart–Allmaras ν̃ f_v1 of the
     /// current ν̃.
     pub fn eddy_viscosity(&self) -> &[f64] {
-        &self.work.nu_t
+        flow::eddy_viscosity(&self.state.nu_t_les, &self.work.nu_t).unwrap_or(&[])
     }
 
     /// The wall-model columns (`Wall::Model`), None otherwise.
@@ -295,7 +295,7 @@ impl Simulation {
         } else {
             f64::INFINITY
         };
-        let nu_max = self.setup.nu + self.work.nu_t.iter().cloned().fold(0.0, f64::max);
+        let nu_max = self.setup.nu + self.eddy_viscosity().iter().cloned().fold(0.0, f64::max);
         let h = self.setup.grid.h_min();
         let visc = if nu_max > 0.0 {
             h * h / (12.0 * nu_max)
@@ -653,9 +653,10 @@ impl Simulation {
         if !self.setup.no_slip {
             return f;
         }
-        let (s, nu_t, ustar) = (&self.setup, &self.work.nu_t, &self.work.ustar);
+        let (s, ustar) = (&self.setup, &self.work.ustar);
+        let nu_t = flow::eddy_viscosity(&self.state.nu_t_les, &self.work.nu_t);
         for l in &s.mask.wall_links {
-            let nu_l = s.nu + if nu_t.is_empty() { 0.0 } else { nu_t[l.padded] };
+            let nu_l = s.nu + nu_t.map_or(0.0, |nt| nt[l.padded]);
             let ub = crate::mask::rigid_velocity(v_wall, l.x_wall, s.pivot, l.comp);
             let fc = s.rho * nu_l * l.area * (ustar[l.comp][l.padded] - ub) / (l.theta * l.dist);
             f[l.comp] += fc;

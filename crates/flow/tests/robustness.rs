@@ -137,6 +137,10 @@ fn case() -> flow::FlowConfig {
     c
 }
 
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
 #[test]
 fn checkpoint_restart_continues_bit_for_bit() {
     let dir = std::env::temp_dir().join(format!("flow-ckpt-{}", std::process::id()));
@@ -144,9 +148,15 @@ fn checkpoint_restart_continues_bit_for_bit() {
     let mut a = Simulation::new(case()).unwrap();
     run(&mut a, 3);
     a.save_checkpoint(&path).unwrap();
+    // What the driver reads between steps: Smagorinsky's ν_t of the last predictor, and
+    // the Δt limit made from it (the viscous limit uses its largest value).
+    let (nu_t_a, dt_a) = (bits(a.eddy_viscosity()), a.cfl_dt(0.2).to_bits());
+    assert!(a.eddy_viscosity().iter().any(|v| *v > 0.0));
     let tail_a = run(&mut a, 4);
     let mut b = Simulation::load_checkpoint(case(), &path).unwrap();
     assert_eq!(b.step_count(), 3);
+    assert!(bits(b.eddy_viscosity()) == nu_t_a, "ν_t after the load");
+    assert_eq!(b.cfl_dt(0.2).to_bits(), dt_a);
     let tail_b = run(&mut b, 4);
     assert_eq!(tail_a, tail_b);
     assert_eq!(a.state(), b.state());
