@@ -8,8 +8,13 @@
 
 use super::level::{Level, PAR_MIN_CELLS};
 use super::multigrid::Multigrid;
-use super::reduce::{dot, map_planes, map_planes2, sum_planes};
-use super::smoother::apply_plane;
+use super::reduce::{
+    direction_f32, dot_isa, dots_f32, map_planes, map_planes3, neg_sub, norm2_to_f32, sum_planes,
+    update, update_energy, Step,
+};
+#[cfg(test)]
+use super::reduce::{dot, map_planes2};
+use super::smoother::{apply_plane, Isa};
 use super::{Boundary, PoissonError, PoissonGrid, SolveStats};
 
 /// The pressure solver: owns its work arrays, so `solve` allocates nothing.
@@ -35,15 +40,18 @@ impl Poisson {
             );
         }
         let nc = grid.cells();
+        let singular = grid
+            .boundary
+            .iter()
+            .flatten()
+            .all(|b| *b == Boundary::Neumann);
         Self {
             mg: Multigrid::new(&grid, face_coef),
-            singular: grid
-                .boundary
-                .iter()
-                .flatten()
-                .all(|b| *b == Boundary::Neumann),
+            singular,
             r: vec![0.0; nc],
-            z: vec![0.0; nc],
+            // Only the singular case stores z (its mean is removed); otherwise CG reads it
+            // as the V-cycle's f32 result.
+            z: vec![0.0; if singular { nc } else { 0 }],
             d: vec![0.0; nc],
             q: vec![0.0; nc],
             partials: vec![[0.0; 2]; grid.n[2]],
@@ -152,10 +160,205 @@ impl Poisson {
         // Run the whole solve as one job on the rayon pool: its parallel loops then spawn
         // from a worker thread (local deque, no allocation) instead of each being injected
         // from outside (rayon's injector queue allocates a block every 63 injected jobs).
-        rayon::scope(|_| self.solve_on_pool(rhs, p, stop, max_iter))
+        rayon::scope(|_| self.solve_on_pool(Isa::detect(), rhs, p, stop, max_iter))
     }
 
+    /// Solve to `stop` with the vector kernels of build `isa` (both builds give the same
+    /// bits; the tests compare them).
+    ///
+    /// Per iteration: V-cycle; [r·z, z·q] (z read as the V-cycle's f32 result, not stored);
+    /// d = z + βd; q = Md with d·q; p += αd, r −= αq with r·r and the next V-cycle's f32
+    /// right-hand side written from r in the same pass. The singular case keeps z in an f64
+    /// array, as its mean is removed before the dot products.
     fn solve_on_pool(
+        &mut self,
+        isa: Isa,
+        rhs: &[f64],
+        p: &mut [f64],
+        stop: Stop,
+        max_iter: usize,
+    ) -> Result<SolveStats, PoissonError> {
+        let n = self.grid.cells();
+        assert!(
+            rhs.len() == n && p.len() == n,
+            "rhs and p must have grid.cells() entries"
+        );
+        let plane = self.plane();
+        let par = self.par();
+        let nz = self.grid.n[2];
+        let norm_b = sum_planes(nz, par, &mut self.partials, |k| {
+            let b = &rhs[k * plane..(k + 1) * plane];
+            [dot_isa(isa, b, b), 0.0]
+        })[0]
+            .sqrt();
+        if norm_b == 0.0 {
+            p.iter_mut().for_each(|x| *x = 0.0);
+            return Ok(SolveStats {
+                iterations: 0,
+                rel_residual: 0.0,
+            });
+        }
+        // CG on M p = −rhs with M = −A: residual r = −rhs − M p.
+        zero_inactive(&self.mg.levels[0], p);
+        let lv = &self.mg.levels[0];
+        {
+            let p_ref: &[f64] = p;
+            map_planes(&mut self.r, plane, par, &mut self.partials, |k, r| {
+                apply_plane(lv, p_ref, k, r);
+                neg_sub(isa, r, &rhs[k * plane..(k + 1) * plane]);
+                [0.0; 2]
+            });
+        }
+        zero_inactive(lv, &mut self.r);
+        if self.singular {
+            remove_mean(lv, &mut self.r, plane, par, &mut self.partials);
+        }
+        // r·r, with r as f32 into the first V-cycle's right-hand side. From here on that array
+        // is written only where r is (here and in the update below): this relies on
+        // `Multigrid::vcycle` leaving its finest right-hand side as it found it (multigrid.rs
+        // reads b₀ only), which the bit-for-bit test against the unfused solve checks.
+        let mut rr = {
+            let r = &self.r;
+            map_planes(self.mg.rhs_mut(), plane, par, &mut self.partials, |k, b| {
+                [norm2_to_f32(isa, &r[k * plane..(k + 1) * plane], b), 0.0]
+            })[0]
+        };
+        let mut rel = rr.sqrt() / norm_b;
+        let mut it = 0;
+        let (mut rz, mut alpha) = (0.0, 0.0);
+        let mut converged = match stop {
+            Stop::Residual(tol) => rel <= tol,
+            // A warm start can be exact (a repeated right-hand side).
+            Stop::Energy(_) => rel == 0.0,
+        };
+        let update_kernel = match stop {
+            Stop::Residual(_) => update,
+            Stop::Energy(_) => update_energy,
+        };
+        while !converged && it < max_iter {
+            // z = V(r) (f32 inside; its right-hand side holds r, written where r was formed),
+            // then r·z and z·q_{k−1}.
+            self.mg.vcycle();
+            let [rz_new, zq] = if self.singular {
+                let x0 = self.mg.result();
+                map_planes(&mut self.z, plane, par, &mut self.partials, |k, z| {
+                    let x = &x0[k * plane..(k + 1) * plane];
+                    z.iter_mut().zip(x).for_each(|(z, x)| *z = f64::from(*x));
+                    [0.0; 2]
+                });
+                let lv = &self.mg.levels[0];
+                remove_mean(lv, &mut self.z, plane, par, &mut self.partials);
+                let (r, q, z) = (&self.r, &self.q, &self.z);
+                sum_planes(nz, par, &mut self.partials, |k| {
+                    let s = k * plane..(k + 1) * plane;
+                    let z = &z[s.clone()];
+                    [dot_isa(isa, z, &r[s.clone()]), dot_isa(isa, z, &q[s])]
+                })
+            } else {
+                let (x0, r, q) = (self.mg.result(), &self.r, &self.q);
+                sum_planes(nz, par, &mut self.partials, |k| {
+                    let s = k * plane..(k + 1) * plane;
+                    dots_f32(isa, &x0[s.clone()], &r[s.clone()], &q[s])
+                })
+            };
+            let beta = if it == 0 { 0.0 } else { -alpha * zq / rz };
+            rz = rz_new;
+            // d = z + β d, then q = M d and d·q.
+            if self.singular {
+                let z = &self.z;
+                map_planes(&mut self.d, plane, par, &mut self.partials, |k, d| {
+                    let z = &z[k * plane..(k + 1) * plane];
+                    for (d, z) in d.iter_mut().zip(z) {
+                        *d = z + beta * *d;
+                    }
+                    [0.0; 2]
+                });
+            } else {
+                let x0 = self.mg.result();
+                map_planes(&mut self.d, plane, par, &mut self.partials, |k, d| {
+                    direction_f32(isa, d, &x0[k * plane..(k + 1) * plane], beta);
+                    [0.0; 2]
+                });
+            }
+            let lv = &self.mg.levels[0];
+            let d = &self.d;
+            let dq = map_planes(&mut self.q, plane, par, &mut self.partials, |k, q| {
+                [apply_plane(lv, d, k, q), 0.0]
+            })[0];
+            if dq.is_nan() || dq <= 0.0 {
+                // Direction of zero or negative curvature: cannot happen for SPD M and an SPD
+                // preconditioner except by round-off at convergence; stop with what we have.
+                break;
+            }
+            alpha = rz / dq;
+            // p += α d, r −= α q, r·r (and p·rhs), the next V-cycle's right-hand side.
+            let (d, q) = (&self.d, &self.q);
+            let vectors = (&mut *p, &mut self.r[..], self.mg.rhs_mut());
+            let [rr_new, p_rhs] =
+                map_planes3(vectors, plane, par, &mut self.partials, |k, p, r, b| {
+                    let s = k * plane..(k + 1) * plane;
+                    let (d, q, rhs) = (&d[s.clone()], &q[s.clone()], &rhs[s]);
+                    update_kernel(isa, p, r, b, Step { d, q, rhs, alpha })
+                });
+            rr = rr_new;
+            rel = rr.sqrt() / norm_b;
+            it += 1;
+            converged = match stop {
+                Stop::Residual(tol) => rel <= tol,
+                Stop::Energy(tol) => alpha * rz <= tol * tol * p_rhs.abs(),
+            };
+        }
+        if self.singular {
+            remove_mean(&self.mg.levels[0], p, plane, par, &mut self.partials);
+        }
+        let stats = SolveStats {
+            iterations: it,
+            rel_residual: rel,
+        };
+        if converged {
+            Ok(stats)
+        } else {
+            Err(PoissonError {
+                iterations: it,
+                rel_residual: rel,
+            })
+        }
+    }
+
+    /// The solve with the kernels of build `isa` (`energy`: stop on the energy norm, else on
+    /// the residual).
+    #[cfg(test)]
+    pub(super) fn solve_isa(
+        &mut self,
+        isa: Isa,
+        rhs: &[f64],
+        p: &mut [f64],
+        tol: f64,
+        max_iter: usize,
+        energy: bool,
+    ) -> Result<SolveStats, PoissonError> {
+        let stop = Stop::new(tol, energy);
+        rayon::scope(|_| self.solve_on_pool(isa, rhs, p, stop, max_iter))
+    }
+
+    /// As [`Self::solve_isa`] with the unfused reference copy of the solve.
+    #[cfg(test)]
+    pub(super) fn solve_reference(
+        &mut self,
+        rhs: &[f64],
+        p: &mut [f64],
+        tol: f64,
+        max_iter: usize,
+        energy: bool,
+    ) -> Result<SolveStats, PoissonError> {
+        let stop = Stop::new(tol, energy);
+        rayon::scope(|_| self.solve_on_pool_reference(rhs, p, stop, max_iter))
+    }
+
+    /// The solve as it was before the fused kernels (a copy kept for the tests, which check
+    /// that [`Self::solve_on_pool`] gives its bits).
+    #[cfg(test)]
+    fn solve_on_pool_reference(
         &mut self,
         rhs: &[f64],
         p: &mut [f64],
@@ -163,6 +366,8 @@ impl Poisson {
         max_iter: usize,
     ) -> Result<SolveStats, PoissonError> {
         let n = self.grid.cells();
+        // The unfused solve stores z in every case.
+        self.z.resize(n, 0.0);
         assert!(
             rhs.len() == n && p.len() == n,
             "rhs and p must have grid.cells() entries"
@@ -346,4 +551,15 @@ enum Stop {
     Residual(f64),
     /// ‖e‖_M ≤ tol·‖p‖_M (estimated, see `Poisson::solve_to_energy`).
     Energy(f64),
+}
+
+#[cfg(test)]
+impl Stop {
+    fn new(tol: f64, energy: bool) -> Self {
+        if energy {
+            Self::Energy(tol)
+        } else {
+            Self::Residual(tol)
+        }
+    }
 }

@@ -542,3 +542,108 @@ fn poisson_avx2_kernels_match_the_baseline_bit_for_bit() {
         );
     }
 }
+
+/// A stretched grid with a sphere's apertures whose planes (35 × 22 = 770 cells) leave a
+/// tail after the blocks of 4 of the CG kernels; 18 480 cells, above `PAR_MIN_CELLS`, so the
+/// planes run as parallel tasks. Far field (Dirichlet) at the high sides, or all Neumann.
+fn odd_sphere_case(singular: bool) -> (PoissonGrid, [Vec<f64>; 3]) {
+    let high = if singular {
+        Boundary::Neumann
+    } else {
+        Boundary::Dirichlet
+    };
+    let g = PoissonGrid {
+        n: [35, 22, 24],
+        widths: [
+            stretched_widths(20, 15, 0.05, 1.1),
+            vec![0.05; 22],
+            stretched_widths(14, 10, 0.05, 1.15),
+        ],
+        boundary: [[Boundary::Neumann, high]; 3],
+    };
+    let beta = sphere_apertures(&g, 0.5);
+    (g, beta)
+}
+
+#[test]
+/// The fused CG (pcg.rs, reduce.rs kernels), in the baseline and the AVX2 builds, gives the
+/// bits of the unfused solve kept as a test-only reference copy: p, iteration count and
+/// residual, for the residual and the energy stops, from zero and warm started (p and the
+/// search direction carried from the previous solve), non-singular and singular.
+fn poisson_fused_cg_matches_the_unfused_solve_bit_for_bit() {
+    use super::smoother::Isa;
+    let mut isas = vec![Isa::Baseline];
+    if Isa::detect() != Isa::Baseline {
+        isas.push(Isa::detect());
+    }
+    for singular in [false, true] {
+        let (g, beta) = odd_sphere_case(singular);
+        let cells = g.cells();
+        let probe = Poisson::new(g.clone(), [&beta[0], &beta[1], &beta[2]]);
+        let active: Vec<bool> = (0..cells).map(|c| probe.is_active(c)).collect();
+        let all = random_rhs(2 * cells);
+        // Two right-hand sides; the singular problem needs them compatible (zero sum over
+        // the active cells, 0 in the inactive ones).
+        let compatible = |v: &[f64]| -> Vec<f64> {
+            let n_active = active.iter().filter(|a| **a).count() as f64;
+            let on: f64 = v
+                .iter()
+                .zip(&active)
+                .filter(|(_, a)| **a)
+                .map(|(x, _)| x)
+                .sum();
+            let mean = if singular { on / n_active } else { 0.0 };
+            let keep = |(x, a): (&f64, &bool)| if *a || !singular { x - mean } else { 0.0 };
+            v.iter().zip(&active).map(keep).collect()
+        };
+        let (rhs1, rhs2) = (compatible(&all[..cells]), compatible(&all[cells..]));
+        let solves = [
+            (&rhs1, 1e-8, false),
+            (&rhs2, 1e-5, true),
+            (&rhs1, 1e-3, true),
+        ];
+        let run = |isa: Option<Isa>| {
+            let mut solver = Poisson::new(g.clone(), [&beta[0], &beta[1], &beta[2]]);
+            let mut p = vec![0.0; cells];
+            let mut out = Vec::new();
+            for (rhs, tol, energy) in solves {
+                let res = match isa {
+                    None => solver.solve_reference(rhs, &mut p, tol, 100, energy),
+                    Some(isa) => solver.solve_isa(isa, rhs, &mut p, tol, 100, energy),
+                };
+                let (ok, it, rel) = match res {
+                    Ok(s) => (true, s.iterations, s.rel_residual),
+                    Err(e) => (false, e.iterations, e.rel_residual),
+                };
+                let bits: Vec<u64> = p.iter().map(|v| v.to_bits()).collect();
+                out.push((ok, it, rel.to_bits(), bits));
+            }
+            out
+        };
+        let reference = run(None);
+        for (q, r) in reference.iter().enumerate() {
+            // Each solve must iterate and converge, or the comparison proves little.
+            assert!(
+                r.0 && r.1 > 0,
+                "singular {singular}, solve {q}: {:?}",
+                (r.0, r.1)
+            );
+        }
+        for isa in &isas {
+            let fused = run(Some(*isa));
+            for (q, (a, b)) in reference.iter().zip(&fused).enumerate() {
+                assert!(
+                    a.0 == b.0 && a.1 == b.1 && a.2 == b.2,
+                    "singular {singular}, {isa:?}, solve {q}: (ok, iterations, residual bits) \
+                     {:?} vs reference {:?}",
+                    (b.0, b.1, b.2),
+                    (a.0, a.1, a.2)
+                );
+                assert!(
+                    a.3 == b.3,
+                    "singular {singular}, {isa:?}, solve {q}: p differs from the reference"
+                );
+            }
+        }
+    }
+}
