@@ -162,13 +162,13 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 // The fused per-plane kernels of CG (pcg.rs). Each performs the IEEE operations of the
 // separate passes it replaces, in the same order, and every dot product in it is summed
-// exactly as [`dot`] sums it (four interleaved partials over the blocks of 4, a serial tail,
+// exactly as `dot` sums it (four interleaved partials over the blocks of 4, a serial tail,
 // then (a₀ + a₁) + (a₂ + a₃) + tail), so the fused solve gives the bits of the unfused one.
 // Fusing saves memory traffic (the V-cycle's result is read as f32 instead of through an f64
 // copy, r is converted to the V-cycle's f32 right-hand side while it is in registers); the
 // AVX2 twins give 4 f64 lanes instead of SSE2's 2 (no FMA is enabled, so the same bits).
 
-/// One lane block (or tail element) of a dot product summed as [`dot`] sums it.
+/// The partial sums of one dot product: four lanes over the blocks of 4, and the serial tail.
 #[derive(Clone, Copy)]
 struct Acc {
     lanes: [f64; 4],
@@ -235,7 +235,7 @@ pub(super) struct Step<'a> {
 }
 
 isa_kernels! {
-    /// Σ a·b, summed as [`dot`] sums it.
+    /// Σ a·b, summed as `dot` sums it.
     pub(super) fn dot_isa(a: &[f64], b: &[f64]) -> f64 => dot_body;
 
     /// r = −b − r (r holds M p on entry: the initial residual of M p = −rhs).
@@ -339,7 +339,7 @@ fn update_body_energy(p: &mut [f64], r: &mut [f64], rhs32: &mut [f32], step: Ste
 }
 
 /// p += α d, r −= α q, rhs32 = r as f32, with r·r (and p·rhs if `ENERGY`, else 0) summed
-/// as [`dot`] sums them, block by block as the block is updated.
+/// as `dot` sums them, block by block as the block is updated.
 #[inline(always)]
 fn update_body<const ENERGY: bool>(
     p: &mut [f64],
