@@ -34,6 +34,7 @@ mod reduce;
 mod smoother;
 #[cfg(test)]
 mod tests;
+mod transfer;
 
 pub use pcg::Poisson;
 

@@ -12,7 +12,8 @@
 
 use super::dense::DenseCholesky;
 use super::level::{Coarsening, Level, PAR_MIN_CELLS};
-use super::smoother::{prolong_add, residual_restrict, smooth};
+use super::smoother::smooth;
+use super::transfer::{prolong_add, residual_restrict};
 use super::{Boundary, PoissonGrid};
 use rayon::prelude::*;
 

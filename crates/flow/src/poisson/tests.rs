@@ -486,9 +486,8 @@ fn poisson_apply_matches_the_face_by_face_operator() {
 /// blocks; the sphere gives irregular rows.
 fn poisson_avx2_kernels_match_the_baseline_bit_for_bit() {
     use super::level::Level;
-    use super::smoother::{
-        apply_plane_isa, half_sweep_isa, prolong_add_isa, residual_restrict_isa, Isa,
-    };
+    use super::smoother::{apply_plane_isa, half_sweep_isa, Isa};
+    use super::transfer::{prolong_add_isa, residual_restrict_isa};
     if Isa::detect() == Isa::Baseline {
         eprintln!("no AVX2 on this CPU: only the baseline build runs, nothing to compare");
         return;
