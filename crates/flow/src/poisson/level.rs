@@ -39,6 +39,39 @@ pub(super) struct Coarsening {
     pub parent: [Vec<usize>; 3],
     /// First fine cell of each coarse cell, plus the fine count at the end.
     pub start: [Vec<usize>; 3],
+    /// Along x, the coarse cells grouped into runs of equal ratio, in increasing order: the
+    /// grid transfers (transfer.rs) then work on whole runs with contiguous vector loads
+    /// instead of looking up `parent[0]` cell by cell.
+    pub runs_x: Vec<Run>,
+}
+
+/// Coarse cells `coarse..coarse + len` along one direction, covering the fine cells
+/// `fine..fine + ratio·len`, `ratio` (1 or 2) consecutive fine cells each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Run {
+    pub fine: usize,
+    pub coarse: usize,
+    pub len: usize,
+    pub ratio: usize,
+}
+
+/// The runs of one direction's map from its `start` table (first fine cell of each coarse
+/// cell, plus the fine count).
+fn runs(start: &[usize]) -> Vec<Run> {
+    let mut runs: Vec<Run> = Vec::new();
+    for (c, w) in start.windows(2).enumerate() {
+        let ratio = w[1] - w[0];
+        match runs.last_mut() {
+            Some(r) if r.ratio == ratio => r.len += 1,
+            _ => runs.push(Run {
+                fine: w[0],
+                coarse: c,
+                len: 1,
+                ratio,
+            }),
+        }
+    }
+    runs
 }
 
 /// The separable part of the operator per unit volume, per direction and cell index along
@@ -332,6 +365,7 @@ impl Level {
         if n == self.n {
             return None;
         }
+        map.runs_x = runs(&map.start[0]);
         // Fine face position along d → coarse face position (faces inside a coarse cell
         // vanish).
         let face_map: [Vec<Option<usize>>; 3] = [0, 1, 2].map(|d| {

@@ -541,3 +541,274 @@ fn poisson_avx2_kernels_match_the_baseline_bit_for_bit() {
         );
     }
 }
+
+/// The grid transfers as they were before the run tables (`Coarsening::runs_x`): a scalar
+/// scatter `out[parent[i]] += s[i]` and gather `x[i] += xc[parent[i]]` per fine cell. Kept
+/// here only to check the run-wise kernels of transfer.rs bit for bit.
+mod scatter_transfers {
+    use super::super::level::{Coarsening, Level, ROW};
+    use super::super::smoother::{irr_ijk, offdiag_cell, offdiag_row, row_ctx, volume, Isa};
+
+    #[inline(always)]
+    fn restrict_plane(
+        fine: &Level,
+        nc: [usize; 3],
+        map: &Coarsening,
+        x: &[f32],
+        b: &[f32],
+        kc: usize,
+        out: &mut [f32],
+    ) {
+        let n = fine.n;
+        let [nx, ny, _] = n;
+        let t = &fine.t32;
+        let irr = &fine.irr;
+        let st = &map.start;
+        let pa = &map.parent;
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let mut s = [0f32; ROW];
+        for k in st[2][kc]..st[2][kc + 1] {
+            let mut q = irr.plane_start[k];
+            let q_end = irr.plane_start[k + 1];
+            for j in 0..ny {
+                let r = row_ctx(t, n, j, k);
+                let row_c = nc[0] * pa[1][j];
+                let mut i0 = 0;
+                while i0 < nx {
+                    let len = ROW.min(nx - i0);
+                    let s = &mut s[..len];
+                    // SAFETY: x is a whole level vector (asserted by the caller).
+                    unsafe { offdiag_row(t, nx, &r, x.as_ptr(), i0, s) };
+                    let xx = &x[r.c0 + i0..r.c0 + i0 + len];
+                    let bb = &b[r.c0 + i0..r.c0 + i0 + len];
+                    let (w, dx) = (&t.width[0][i0..i0 + len], &t.diag[0][i0..i0 + len]);
+                    for i in 0..len {
+                        s[i] = bb[i] - w[i] * r.vyz * ((dx[i] + r.dyz) * xx[i] - s[i]);
+                    }
+                    while q < q_end && irr.cell[q] < r.c0 + i0 + len {
+                        let c = irr.cell[q];
+                        let row = &irr.row32[q];
+                        let ijk = irr_ijk(irr, q, k);
+                        // SAFETY: as above.
+                        let o = unsafe { offdiag_cell(n, row, x.as_ptr(), c, ijk) };
+                        s[c - r.c0 - i0] = if row[6] > 0.0 {
+                            b[c] - volume(t, ijk) * (row[6] * x[c] - o)
+                        } else {
+                            0.0
+                        };
+                        q += 1;
+                    }
+                    let px = &pa[0][i0..i0 + len];
+                    for i in 0..len {
+                        out[row_c + px[i]] += s[i];
+                    }
+                    i0 += len;
+                }
+            }
+        }
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn restrict_plane_avx2(
+        fine: &Level,
+        nc: [usize; 3],
+        map: &Coarsening,
+        x: &[f32],
+        b: &[f32],
+        kc: usize,
+        out: &mut [f32],
+    ) {
+        restrict_plane(fine, nc, map, x, b, kc, out);
+    }
+
+    pub(super) fn residual_restrict(
+        isa: Isa,
+        fine: &Level,
+        nc: [usize; 3],
+        map: &Coarsening,
+        x: &[f32],
+        b: &[f32],
+        bc: &mut [f32],
+    ) {
+        assert!(x.len() == fine.cells() && b.len() == fine.cells());
+        for (kc, out) in bc.chunks_mut(nc[0] * nc[1]).enumerate() {
+            match isa {
+                Isa::Baseline => restrict_plane(fine, nc, map, x, b, kc, out),
+                // SAFETY: the caller passes Avx2 only where `Isa::detect` found it.
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx2 => unsafe { restrict_plane_avx2(fine, nc, map, x, b, kc, out) },
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn prolong_plane(
+        nf: [usize; 3],
+        nc: [usize; 3],
+        map: &Coarsening,
+        xc: &[f32],
+        kf: usize,
+        xp: &mut [f32],
+    ) {
+        let pa = &map.parent;
+        let kc = pa[2][kf];
+        for jf in 0..nf[1] {
+            let row = &xc[nc[0] * (pa[1][jf] + nc[1] * kc)..];
+            let xr = &mut xp[nf[0] * jf..nf[0] * (jf + 1)];
+            for (v, &p) in xr.iter_mut().zip(&pa[0]) {
+                *v += row[p];
+            }
+        }
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn prolong_plane_avx2(
+        nf: [usize; 3],
+        nc: [usize; 3],
+        map: &Coarsening,
+        xc: &[f32],
+        kf: usize,
+        xp: &mut [f32],
+    ) {
+        prolong_plane(nf, nc, map, xc, kf, xp);
+    }
+
+    pub(super) fn prolong_add(
+        isa: Isa,
+        nf: [usize; 3],
+        nc: [usize; 3],
+        map: &Coarsening,
+        xc: &[f32],
+        x: &mut [f32],
+    ) {
+        for (kf, xp) in x.chunks_mut(nf[0] * nf[1]).enumerate() {
+            match isa {
+                Isa::Baseline => prolong_plane(nf, nc, map, xc, kf, xp),
+                // SAFETY: as in `residual_restrict`.
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx2 => unsafe { prolong_plane_avx2(nf, nc, map, xc, kf, xp) },
+            }
+        }
+    }
+}
+
+#[test]
+/// The run-wise transfers (transfer.rs) give the bits of the cell-by-cell scatter/gather
+/// (`scatter_transfers`) in both builds, on every level of two hierarchies whose x-maps mix
+/// 2:1 and 1:1 runs: the stretched sphere case (cut cells, cells inside the body) and a long
+/// row (nx = 1100 > ROW) whose pairs start at odd cells, so that a pair straddles the old
+/// segment end at 512, with closed and partly open faces near it.
+fn poisson_run_transfers_match_the_cell_by_cell_scatter_bit_for_bit() {
+    use super::level::Level;
+    use super::smoother::Isa;
+    use super::transfer::{prolong_add_isa, residual_restrict_isa};
+
+    let (g1, beta1) = case(Case::StretchedSphere, 22);
+    // x: one wide cell (it does not merge with its neighbour at the first coarsening), 1000
+    // uniform cells, 99 stretched ones; y, z short and uniform (odd counts: 1:1 ends).
+    let h = 0.01;
+    let mut wx = vec![2.0 * h];
+    wx.extend(stretched_widths(1000, 99, h, 1.05));
+    let g2 = PoissonGrid {
+        n: [wx.len(), 3, 5],
+        widths: [wx, vec![h; 3], vec![1.5 * h; 5]],
+        boundary: [
+            [Boundary::Neumann, Boundary::Dirichlet],
+            [Boundary::Neumann, Boundary::Neumann],
+            [Boundary::Dirichlet, Boundary::Neumann],
+        ],
+    };
+    let mut beta2 = ones(&g2);
+    let noise = random_rhs(g2.faces(0) + g2.faces(1) + g2.faces(2));
+    let mut noise = noise.iter();
+    for (d, bd) in beta2.iter_mut().enumerate() {
+        let nxf = g2.n[0] + usize::from(d == 0);
+        for (f, v) in bd.iter_mut().enumerate() {
+            let r = noise.next().copied().unwrap_or(0.0);
+            // Faces near x = 512 (and a few elsewhere): closed or partly open.
+            if (505..520).contains(&(f % nxf)) || r > 0.95 {
+                *v = if r > 0.0 { 0.5 * r } else { 0.0 };
+            }
+        }
+    }
+    let isas: Vec<Isa> = if Isa::detect() == Isa::Baseline {
+        eprintln!("no AVX2 on this CPU: only the baseline builds are compared");
+        vec![Isa::Baseline]
+    } else {
+        vec![Isa::Baseline, Isa::detect()]
+    };
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let mut levels_checked = 0;
+    let mut mixed = 0;
+    let mut odd_pairs = 0;
+    for (g, beta) in [(g1, beta1), (g2, beta2)] {
+        let mut fine = Level::finest(
+            g.n,
+            g.widths.clone(),
+            g.boundary,
+            [&beta[0], &beta[1], &beta[2]],
+        );
+        let h_min = g
+            .widths
+            .iter()
+            .flatten()
+            .fold(f64::INFINITY, |a, b| a.min(*b));
+        // The widths limits of Multigrid::new: 1.25·2^(l+1)·h_min.
+        let mut max_width = 2.5 * h_min;
+        while let Some((coarse, map)) = fine.coarsen(max_width) {
+            let ratios: Vec<usize> = map.runs_x.iter().map(|r| r.ratio).collect();
+            if ratios.contains(&1) && ratios.contains(&2) {
+                mixed += 1;
+            }
+            if map.runs_x.iter().any(|r| r.ratio == 2 && r.fine % 2 == 1) {
+                odd_pairs += 1;
+            }
+            let cells = fine.cells();
+            let r = random_rhs(2 * cells + coarse.cells());
+            let x: Vec<f32> = r[..cells].iter().map(|v| *v as f32).collect();
+            let b: Vec<f32> = r[cells..2 * cells].iter().map(|v| *v as f32).collect();
+            let xc: Vec<f32> = r[2 * cells..].iter().map(|v| *v as f32).collect();
+            for &isa in &isas {
+                let (mut bc_new, mut bc_old) =
+                    (vec![1f32; coarse.cells()], vec![2f32; coarse.cells()]);
+                residual_restrict_isa(isa, &fine, coarse.n, &map, &x, &b, &mut bc_new, false);
+                scatter_transfers::residual_restrict(
+                    isa,
+                    &fine,
+                    coarse.n,
+                    &map,
+                    &x,
+                    &b,
+                    &mut bc_old,
+                );
+                assert!(
+                    bits(&bc_new) == bits(&bc_old),
+                    "{isa:?} level {:?}: restriction differs from the scatter",
+                    fine.n
+                );
+                let (mut x_new, mut x_old) = (b.clone(), b.clone());
+                prolong_add_isa(isa, fine.n, coarse.n, &map, &xc, &mut x_new, false);
+                scatter_transfers::prolong_add(isa, fine.n, coarse.n, &map, &xc, &mut x_old);
+                assert!(
+                    bits(&x_new) == bits(&x_old),
+                    "{isa:?} level {:?}: prolongation differs from the gather",
+                    fine.n
+                );
+            }
+            levels_checked += 1;
+            fine = coarse;
+            max_width *= 2.0;
+        }
+    }
+    // The claim needs levels with both kinds of run, and a pair starting at an odd cell.
+    assert!(
+        levels_checked >= 6 && mixed >= 3 && odd_pairs >= 1,
+        "{levels_checked} {mixed} {odd_pairs}"
+    );
+}

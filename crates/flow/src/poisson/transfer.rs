@@ -1,7 +1,7 @@
 //! Grid transfers of the V-cycle: the fine residual fused with its restriction (summed over
 //! the fine cells of each coarse cell), and the piecewise-constant prolongation.
 
-use super::level::{Coarsening, Level, ROW};
+use super::level::{Coarsening, Level, Run, ROW};
 use super::smoother::{irr_ijk, offdiag_cell, offdiag_row, row_ctx, volume, Isa};
 use rayon::prelude::*;
 
@@ -88,10 +88,18 @@ fn residual_restrict_plane(
         let q_end = irr.plane_start[k + 1];
         for j in 0..ny {
             let r = row_ctx(t, n, j, k);
-            let row_c = nc[0] * pa[1][j];
+            let out_row = &mut out[nc[0] * pa[1][j]..][..nc[0]];
+            let mut run = 0;
             let mut i0 = 0;
             while i0 < nx {
-                let len = ROW.min(nx - i0);
+                // Segments end at the first fine cell of a coarse cell, so that no coarse
+                // cell is split between two segments: if fine cell i0 + ROW is not one, it is
+                // the second of a pair, and i0 + ROW − 1 is.
+                let mut end = (i0 + ROW).min(nx);
+                if end < nx && st[0][pa[0][end]] != end {
+                    end -= 1;
+                }
+                let len = end - i0;
                 let s = &mut s[..len];
                 // SAFETY: x is a whole level vector (asserted by the caller's lengths).
                 unsafe { offdiag_row(t, nx, &r, x.as_ptr(), i0, s) };
@@ -115,12 +123,42 @@ fn residual_restrict_plane(
                     };
                     q += 1;
                 }
-                let px = &pa[0][i0..i0 + len];
-                for i in 0..len {
-                    out[row_c + px[i]] += s[i];
-                }
-                i0 += len;
+                restrict_segment(&map.runs_x, &mut run, i0, s, out_row);
+                i0 = end;
             }
+        }
+    }
+}
+
+/// out[c] += Σ s over the fine cells of coarse cell c, for the fine cells i0..i0 + s.len() of
+/// one row (which begins and ends at coarse cell boundaries), in increasing fine order: the
+/// sum ((out + s_2m) + s_2m+1) of a pair is the one the cell-by-cell scatter
+/// `out[parent[i]] += s[i]` gives, with the pair's two cells read as even and odd lanes
+/// (vector loads and a deinterleave instead of a scalar load-add-store per fine cell).
+/// `run` is the first run not yet finished in this row (advanced here).
+#[inline(always)]
+fn restrict_segment(runs: &[Run], run: &mut usize, i0: usize, s: &[f32], out: &mut [f32]) {
+    let end = i0 + s.len();
+    let mut f = i0;
+    while f < end {
+        let r = runs[*run];
+        let r_end = r.fine + r.ratio * r.len;
+        let e = r_end.min(end);
+        let c = r.coarse + (f - r.fine) / r.ratio;
+        let sv = &s[f - i0..e - i0];
+        if r.ratio == 1 {
+            for (o, v) in out[c..c + sv.len()].iter_mut().zip(sv) {
+                *o += *v;
+            }
+        } else {
+            debug_assert_eq!(r.ratio, 2);
+            for (o, p) in out[c..c + sv.len() / 2].iter_mut().zip(sv.chunks_exact(2)) {
+                *o = *o + p[0] + p[1];
+            }
+        }
+        f = e;
+        if e == r_end {
+            *run += 1;
         }
     }
 }
@@ -191,10 +229,25 @@ fn prolong_plane(
     let pa = &map.parent;
     let kc = pa[2][kf];
     for jf in 0..nf[1] {
-        let row = &xc[nc[0] * (pa[1][jf] + nc[1] * kc)..];
+        let row = &xc[nc[0] * (pa[1][jf] + nc[1] * kc)..][..nc[0]];
         let xr = &mut xp[nf[0] * jf..nf[0] * (jf + 1)];
-        for (v, &p) in xr.iter_mut().zip(&pa[0]) {
-            *v += row[p];
+        // Run by run along x: a 1:1 run is a contiguous vector add, a 2:1 run adds each
+        // coarse value to both cells of its pair (duplicated into even and odd lanes). Each
+        // fine cell receives exactly one addition, as from the gather x[i] += row[parent[i]].
+        for r in &map.runs_x {
+            let cr = &row[r.coarse..r.coarse + r.len];
+            let xf = &mut xr[r.fine..r.fine + r.ratio * r.len];
+            if r.ratio == 1 {
+                for (v, &c) in xf.iter_mut().zip(cr) {
+                    *v += c;
+                }
+            } else {
+                debug_assert_eq!(r.ratio, 2);
+                for (p, &c) in xf.chunks_exact_mut(2).zip(cr) {
+                    p[0] += c;
+                    p[1] += c;
+                }
+            }
         }
     }
 }
