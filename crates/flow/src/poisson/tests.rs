@@ -792,6 +792,16 @@ fn poisson_run_transfers_match_the_cell_by_cell_scatter_bit_for_bit() {
                     "{isa:?} level {:?}: restriction differs from the scatter",
                     fine.n
                 );
+                // x = 0, b = −0: every residual is −0 (an inactive cell's +0), their sums
+                // +0, which a kernel storing the first contribution instead of adding it to
+                // +0 would give as −0.
+                let (zero, neg) = (vec![0f32; cells], vec![-0f32; cells]);
+                residual_restrict_isa(isa, &fine, coarse.n, &map, &zero, &neg, &mut bc_new, false);
+                assert!(
+                    bc_new.iter().all(|v| v.to_bits() == 0),
+                    "{isa:?} level {:?}: −0 residuals do not sum to +0",
+                    fine.n
+                );
                 let (mut x_new, mut x_old) = (b.clone(), b.clone());
                 prolong_add_isa(isa, fine.n, coarse.n, &map, &xc, &mut x_new, false);
                 scatter_transfers::prolong_add(isa, fine.n, coarse.n, &map, &xc, &mut x_old);

@@ -81,7 +81,6 @@ fn residual_restrict_plane(
     let irr = &fine.irr;
     let st = &map.start;
     let pa = &map.parent;
-    out.iter_mut().for_each(|v| *v = 0.0);
     let mut s = [0f32; ROW];
     for k in st[2][kc]..st[2][kc + 1] {
         let mut q = irr.plane_start[k];
@@ -89,6 +88,10 @@ fn residual_restrict_plane(
         for j in 0..ny {
             let r = row_ctx(t, n, j, k);
             let out_row = &mut out[nc[0] * pa[1][j]..][..nc[0]];
+            // The first fine row of each coarse row stores 0 + its sums instead of adding to
+            // a zeroed plane: the same bits (0 + v, not v, so that −0 still becomes +0)
+            // without a pass that clears the plane first.
+            let first = k == st[2][kc] && j == st[1][pa[1][j]];
             let mut run = 0;
             let mut i0 = 0;
             while i0 < nx {
@@ -123,7 +126,11 @@ fn residual_restrict_plane(
                     };
                     q += 1;
                 }
-                restrict_segment(&map.runs_x, &mut run, i0, s, out_row);
+                if first {
+                    restrict_segment::<true>(&map.runs_x, &mut run, i0, s, out_row);
+                } else {
+                    restrict_segment::<false>(&map.runs_x, &mut run, i0, s, out_row);
+                }
                 i0 = end;
             }
         }
@@ -135,9 +142,16 @@ fn residual_restrict_plane(
 /// sum ((out + s_2m) + s_2m+1) of a pair is the one the cell-by-cell scatter
 /// `out[parent[i]] += s[i]` gives, with the pair's two cells read as even and odd lanes
 /// (vector loads and a deinterleave instead of a scalar load-add-store per fine cell).
-/// `run` is the first run not yet finished in this row (advanced here).
+/// `run` is the first run not yet finished in this row (advanced here). `FIRST`: out is
+/// taken as +0 (not read), the first contribution to these coarse cells.
 #[inline(always)]
-fn restrict_segment(runs: &[Run], run: &mut usize, i0: usize, s: &[f32], out: &mut [f32]) {
+fn restrict_segment<const FIRST: bool>(
+    runs: &[Run],
+    run: &mut usize,
+    i0: usize,
+    s: &[f32],
+    out: &mut [f32],
+) {
     let end = i0 + s.len();
     let mut f = i0;
     while f < end {
@@ -148,12 +162,12 @@ fn restrict_segment(runs: &[Run], run: &mut usize, i0: usize, s: &[f32], out: &m
         let sv = &s[f - i0..e - i0];
         if r.ratio == 1 {
             for (o, v) in out[c..c + sv.len()].iter_mut().zip(sv) {
-                *o += *v;
+                *o = if FIRST { 0.0 } else { *o } + *v;
             }
         } else {
             debug_assert_eq!(r.ratio, 2);
             for (o, p) in out[c..c + sv.len() / 2].iter_mut().zip(sv.chunks_exact(2)) {
-                *o = *o + p[0] + p[1];
+                *o = if FIRST { 0.0 } else { *o } + p[0] + p[1];
             }
         }
         f = e;
