@@ -106,12 +106,12 @@ impl Isa {
 /// none: its coefficient is 0) and the y/z table entries.
 pub(super) struct RowCtx<T> {
     pub(super) c0: usize,
-    ym: usize,
-    yp: usize,
-    zm: usize,
-    zp: usize,
-    oy: [T; 2],
-    oz: [T; 2],
+    pub(super) ym: usize,
+    pub(super) yp: usize,
+    pub(super) zm: usize,
+    pub(super) zp: usize,
+    pub(super) oy: [T; 2],
+    pub(super) oz: [T; 2],
     /// diag_y[j] + diag_z[k], w_y[j]·w_z[k], 1/(w_y[j]·w_z[k]).
     pub(super) dyz: T,
     pub(super) vyz: T,
