@@ -93,7 +93,6 @@ fn residual_restrict_plane(
             // a zeroed plane: the same bits (0 + v, not v, so that −0 still becomes +0)
             // without a pass that clears the plane first.
             let first = k == st[2][kc] && j == st[1][pa[1][j]];
-            let mut run = 0;
             let mut i0 = 0;
             while i0 < nx {
                 // Segments end at the first fine cell of a coarse cell, so that no coarse
@@ -121,10 +120,12 @@ fn residual_restrict_plane(
                     };
                     q += 1;
                 }
+                // The coarse cells of this segment (`end` is a coarse cell's first).
+                let cc = [pa[0][i0], if end < nx { pa[0][end] } else { nc[0] }];
                 if first {
-                    restrict_segment::<true>(&map.runs_x, &mut run, i0, s, out_row);
+                    restrict_segment::<true>(&map.runs_x, cc, i0, s, out_row);
                 } else {
-                    restrict_segment::<false>(&map.runs_x, &mut run, i0, s, out_row);
+                    restrict_segment::<false>(&map.runs_x, cc, i0, s, out_row);
                 }
                 i0 = end;
             }
@@ -189,42 +190,36 @@ unsafe fn residual_row(
     }
 }
 
-/// out[c] += Σ s over the fine cells of coarse cell c, for the fine cells i0..i0 + s.len() of
-/// one row (which begins and ends at coarse cell boundaries), in increasing fine order: the
-/// sum ((out + s_2m) + s_2m+1) of a pair is the one the cell-by-cell scatter
+/// out[c] += Σ s over the fine cells of coarse cell c, for the coarse cells cs..ce of one
+/// row, whose fine cells are i0..i0 + s.len(), in increasing fine order: the sum
+/// ((out + s_2m) + s_2m+1) of a pair is the one the cell-by-cell scatter
 /// `out[parent[i]] += s[i]` gives, with the pair's two cells read as even and odd lanes
 /// (vector loads and a deinterleave instead of a scalar load-add-store per fine cell).
-/// `run` is the first run not yet finished in this row (advanced here). `FIRST`: out is
-/// taken as +0 (not read), the first contribution to these coarse cells.
+/// `FIRST`: out is taken as +0 (not read), the first contribution to these coarse cells.
 #[inline(always)]
 fn restrict_segment<const FIRST: bool>(
     runs: &[Run],
-    run: &mut usize,
+    [cs, ce]: [usize; 2],
     i0: usize,
     s: &[f32],
     out: &mut [f32],
 ) {
-    let end = i0 + s.len();
-    let mut f = i0;
-    while f < end {
-        let r = runs[*run];
-        let r_end = r.fine + r.ratio * r.len;
-        let e = r_end.min(end);
-        let c = r.coarse + (f - r.fine) / r.ratio;
-        let sv = &s[f - i0..e - i0];
+    for r in runs {
+        let (ca, cb) = (r.coarse.max(cs), (r.coarse + r.len).min(ce));
+        if ca >= cb {
+            continue;
+        }
+        let f = r.fine + r.ratio * (ca - r.coarse) - i0;
+        let o = &mut out[ca..cb];
         if r.ratio == 1 {
-            for (o, v) in out[c..c + sv.len()].iter_mut().zip(sv) {
+            for (o, v) in o.iter_mut().zip(&s[f..f + (cb - ca)]) {
                 *o = if FIRST { 0.0 } else { *o } + *v;
             }
         } else {
             debug_assert_eq!(r.ratio, 2);
-            for (o, p) in out[c..c + sv.len() / 2].iter_mut().zip(sv.chunks_exact(2)) {
+            for (o, p) in o.iter_mut().zip(s[f..f + 2 * (cb - ca)].chunks_exact(2)) {
                 *o = if FIRST { 0.0 } else { *o } + p[0] + p[1];
             }
-        }
-        f = e;
-        if e == r_end {
-            *run += 1;
         }
     }
 }
