@@ -1,0 +1,314 @@
+//! Grid transfers of the V-cycle: the fine residual fused with its restriction (summed over
+//! the fine cells of each coarse cell), and the piecewise-constant prolongation.
+
+use super::level::Tables;
+use super::level::{Coarsening, Level, Run, ROW};
+use super::smoother::{irr_ijk, offdiag_cell, row_ctx, volume, Isa, RowCtx};
+use rayon::prelude::*;
+
+/// Coarse b = Σ over the fine cells each coarse cell covers of the fine residual
+/// b − V(diag x − Σ off x_nb), summed in fixed order (parallel over coarse planes).
+pub(super) fn residual_restrict(
+    fine: &Level,
+    nc: [usize; 3],
+    map: &Coarsening,
+    x: &[f32],
+    b: &[f32],
+    bc: &mut [f32],
+    par: bool,
+) {
+    residual_restrict_isa(Isa::detect(), fine, nc, map, x, b, bc, par);
+}
+
+/// [`residual_restrict`] with the build chosen by the caller (tests compare the builds).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn residual_restrict_isa(
+    isa: Isa,
+    fine: &Level,
+    nc: [usize; 3],
+    map: &Coarsening,
+    x: &[f32],
+    b: &[f32],
+    bc: &mut [f32],
+    par: bool,
+) {
+    assert!(x.len() == fine.cells() && b.len() == fine.cells());
+    let body = |(kc, out): (usize, &mut [f32])| match isa {
+        Isa::Baseline => residual_restrict_plane(fine, nc, map, x, b, kc, out),
+        // SAFETY: the CPU has AVX2 (`Isa::detect`).
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => unsafe { residual_restrict_plane_avx2(fine, nc, map, x, b, kc, out) },
+    };
+    let plane = nc[0] * nc[1];
+    if par {
+        bc.par_chunks_mut(plane).enumerate().for_each(body);
+    } else {
+        bc.chunks_mut(plane).enumerate().for_each(body);
+    }
+}
+
+/// [`residual_restrict_plane`] compiled with AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn residual_restrict_plane_avx2(
+    fine: &Level,
+    nc: [usize; 3],
+    map: &Coarsening,
+    x: &[f32],
+    b: &[f32],
+    kc: usize,
+    out: &mut [f32],
+) {
+    residual_restrict_plane(fine, nc, map, x, b, kc, out);
+}
+
+/// Coarse plane kc of [`residual_restrict`]; `x`, `b` are whole fine-level vectors.
+#[inline(always)]
+fn residual_restrict_plane(
+    fine: &Level,
+    nc: [usize; 3],
+    map: &Coarsening,
+    x: &[f32],
+    b: &[f32],
+    kc: usize,
+    out: &mut [f32],
+) {
+    let n = fine.n;
+    let [nx, ny, _] = n;
+    let t = &fine.t32;
+    let irr = &fine.irr;
+    let st = &map.start;
+    let pa = &map.parent;
+    let mut s = [0f32; ROW];
+    for k in st[2][kc]..st[2][kc + 1] {
+        let mut q = irr.plane_start[k];
+        let q_end = irr.plane_start[k + 1];
+        for j in 0..ny {
+            let r = row_ctx(t, n, j, k);
+            let out_row = &mut out[nc[0] * pa[1][j]..][..nc[0]];
+            // The first fine row of each coarse row stores 0 + its sums instead of adding to
+            // a zeroed plane: the same bits (0 + v, not v, so that −0 still becomes +0)
+            // without a pass that clears the plane first.
+            let first = k == st[2][kc] && j == st[1][pa[1][j]];
+            let mut i0 = 0;
+            while i0 < nx {
+                // Segments end at the first fine cell of a coarse cell, so that no coarse
+                // cell is split between two segments: if fine cell i0 + ROW is not one, it is
+                // the second of a pair, and i0 + ROW − 1 is.
+                let mut end = (i0 + ROW).min(nx);
+                if end < nx && st[0][pa[0][end]] != end {
+                    end -= 1;
+                }
+                let len = end - i0;
+                let s = &mut s[..len];
+                // SAFETY: x is a whole level vector (asserted by the caller's lengths).
+                unsafe { residual_row(t, nx, &r, x.as_ptr(), b, i0, s) };
+                // Irregular cells of this segment.
+                while q < q_end && irr.cell[q] < r.c0 + i0 + len {
+                    let c = irr.cell[q];
+                    let row = &irr.row32[q];
+                    // SAFETY: as above.
+                    let ijk = irr_ijk(irr, q, k);
+                    let o = unsafe { offdiag_cell(n, row, x.as_ptr(), c, ijk) };
+                    s[c - r.c0 - i0] = if row[6] > 0.0 {
+                        b[c] - volume(t, ijk) * (row[6] * x[c] - o)
+                    } else {
+                        0.0
+                    };
+                    q += 1;
+                }
+                // The coarse cells of this segment (`end` is a coarse cell's first).
+                let cc = [pa[0][i0], if end < nx { pa[0][end] } else { nc[0] }];
+                if first {
+                    restrict_segment::<true>(&map.runs_x, cc, i0, s, out_row);
+                } else {
+                    restrict_segment::<false>(&map.runs_x, cc, i0, s, out_row);
+                }
+                i0 = end;
+            }
+        }
+    }
+}
+
+/// s[i] = b − V(diag·x − Σ off·x_nb) for the cells i0..i0 + s.len() of the row, regular
+/// coefficients (the irregular cells are recomputed afterwards): the off-diagonal sum of
+/// `smoother::offdiag_row` (the same terms in the same order, the missing x-neighbours of
+/// the row's end cells left out) with the residual in the same loop, one pass over the
+/// segment instead of two.
+///
+/// # Safety
+/// `x` must point to a level vector (all `n[0]·n[1]·n[2]` cells readable).
+#[inline(always)]
+unsafe fn residual_row(
+    t: &Tables<f32>,
+    nx: usize,
+    r: &RowCtx<f32>,
+    x: *const f32,
+    b: &[f32],
+    i0: usize,
+    s: &mut [f32],
+) {
+    let len = s.len();
+    let at = |base: usize| std::slice::from_raw_parts(x.add(base + i0), len);
+    let (ym, yp, zm, zp, xx) = (at(r.ym), at(r.yp), at(r.zm), at(r.zp), at(r.c0));
+    let bb = &b[r.c0 + i0..r.c0 + i0 + len];
+    let (ol, oh) = (&t.off_lo[0][i0..i0 + len], &t.off_hi[0][i0..i0 + len]);
+    let (w, dx) = (&t.width[0][i0..i0 + len], &t.diag[0][i0..i0 + len]);
+    let lo = usize::from(i0 == 0);
+    let hi = len - usize::from(i0 + len == nx);
+    if lo < hi {
+        // Cells with both x-neighbours: one pass over contiguous slices.
+        let m = hi - lo;
+        let xm = std::slice::from_raw_parts(x.add(r.c0 + i0 + lo - 1), m);
+        let xp = std::slice::from_raw_parts(x.add(r.c0 + i0 + lo + 1), m);
+        let (ym, yp, zm, zp) = (&ym[lo..hi], &yp[lo..hi], &zm[lo..hi], &zp[lo..hi]);
+        let (ol, oh, sm) = (&ol[lo..hi], &oh[lo..hi], &mut s[lo..hi]);
+        let (xx, bb, w, dx) = (&xx[lo..hi], &bb[lo..hi], &w[lo..hi], &dx[lo..hi]);
+        for i in 0..m {
+            let o = r.oy[0] * ym[i]
+                + r.oy[1] * yp[i]
+                + r.oz[0] * zm[i]
+                + r.oz[1] * zp[i]
+                + ol[i] * xm[i]
+                + oh[i] * xp[i];
+            sm[i] = bb[i] - w[i] * r.vyz * ((dx[i] + r.dyz) * xx[i] - o);
+        }
+    }
+    // The row's end cells (first: no low neighbour, last: no high one).
+    for i in (0..lo).chain(hi.max(lo)..len) {
+        let mut o = r.oy[0] * ym[i] + r.oy[1] * yp[i] + r.oz[0] * zm[i] + r.oz[1] * zp[i];
+        if i >= lo {
+            o += ol[i] * *x.add(r.c0 + i0 + i - 1);
+        }
+        if i < hi {
+            o += oh[i] * *x.add(r.c0 + i0 + i + 1);
+        }
+        s[i] = bb[i] - w[i] * r.vyz * ((dx[i] + r.dyz) * xx[i] - o);
+    }
+}
+
+/// out[c] += Σ s over the fine cells of coarse cell c, for the coarse cells cs..ce of one
+/// row, whose fine cells are i0..i0 + s.len(), in increasing fine order: the sum
+/// ((out + s_2m) + s_2m+1) of a pair is the one the cell-by-cell scatter
+/// `out[parent[i]] += s[i]` gives, with the pair's two cells read as even and odd lanes
+/// (vector loads and a deinterleave instead of a scalar load-add-store per fine cell).
+/// `FIRST`: out is taken as +0 (not read), the first contribution to these coarse cells.
+#[inline(always)]
+fn restrict_segment<const FIRST: bool>(
+    runs: &[Run],
+    [cs, ce]: [usize; 2],
+    i0: usize,
+    s: &[f32],
+    out: &mut [f32],
+) {
+    for r in runs {
+        let (ca, cb) = (r.coarse.max(cs), (r.coarse + r.len).min(ce));
+        if ca >= cb {
+            continue;
+        }
+        let f = r.fine + r.ratio * (ca - r.coarse) - i0;
+        let o = &mut out[ca..cb];
+        if r.ratio == 1 {
+            for (o, v) in o.iter_mut().zip(&s[f..f + (cb - ca)]) {
+                *o = if FIRST { 0.0 } else { *o } + *v;
+            }
+        } else {
+            debug_assert_eq!(r.ratio, 2);
+            for (o, p) in o.iter_mut().zip(s[f..f + 2 * (cb - ca)].chunks_exact(2)) {
+                *o = if FIRST { 0.0 } else { *o } + p[0] + p[1];
+            }
+        }
+    }
+}
+
+/// Fine x += coarse x of the covering coarse cell.
+pub(super) fn prolong_add(
+    nf: [usize; 3],
+    nc: [usize; 3],
+    map: &Coarsening,
+    xc: &[f32],
+    x: &mut [f32],
+    par: bool,
+) {
+    prolong_add_isa(Isa::detect(), nf, nc, map, xc, x, par);
+}
+
+/// [`prolong_add`] with the build chosen by the caller (tests compare the builds).
+pub(super) fn prolong_add_isa(
+    isa: Isa,
+    nf: [usize; 3],
+    nc: [usize; 3],
+    map: &Coarsening,
+    xc: &[f32],
+    x: &mut [f32],
+    par: bool,
+) {
+    let body = |(kf, xp): (usize, &mut [f32])| match isa {
+        Isa::Baseline => prolong_plane(nf, nc, map, xc, kf, xp),
+        // SAFETY: the CPU has AVX2 (`Isa::detect`).
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => unsafe { prolong_plane_avx2(nf, nc, map, xc, kf, xp) },
+    };
+    let plane = nf[0] * nf[1];
+    if par {
+        x.par_chunks_mut(plane).enumerate().for_each(body);
+    } else {
+        x.chunks_mut(plane).enumerate().for_each(body);
+    }
+}
+
+/// [`prolong_plane`] compiled with AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn prolong_plane_avx2(
+    nf: [usize; 3],
+    nc: [usize; 3],
+    map: &Coarsening,
+    xc: &[f32],
+    kf: usize,
+    xp: &mut [f32],
+) {
+    prolong_plane(nf, nc, map, xc, kf, xp);
+}
+
+/// Fine plane kf of [`prolong_add`].
+#[inline(always)]
+fn prolong_plane(
+    nf: [usize; 3],
+    nc: [usize; 3],
+    map: &Coarsening,
+    xc: &[f32],
+    kf: usize,
+    xp: &mut [f32],
+) {
+    let pa = &map.parent;
+    let kc = pa[2][kf];
+    for jf in 0..nf[1] {
+        let row = &xc[nc[0] * (pa[1][jf] + nc[1] * kc)..][..nc[0]];
+        let xr = &mut xp[nf[0] * jf..nf[0] * (jf + 1)];
+        // Run by run along x: a 1:1 run is a contiguous vector add, a 2:1 run adds each
+        // coarse value to both cells of its pair (duplicated into even and odd lanes). Each
+        // fine cell receives exactly one addition, as from the gather x[i] += row[parent[i]].
+        for r in &map.runs_x {
+            let cr = &row[r.coarse..r.coarse + r.len];
+            let xf = &mut xr[r.fine..r.fine + r.ratio * r.len];
+            if r.ratio == 1 {
+                for (v, &c) in xf.iter_mut().zip(cr) {
+                    *v += c;
+                }
+            } else {
+                debug_assert_eq!(r.ratio, 2);
+                for (p, &c) in xf.chunks_exact_mut(2).zip(cr) {
+                    p[0] += c;
+                    p[1] += c;
+                }
+            }
+        }
+    }
+}
