@@ -455,40 +455,64 @@ unsafe fn colour_row_avx2(
     let [oy0, oy1] = r.oy.map(|v| _mm256_set1_ps(v));
     let [oz0, oz1] = r.oz.map(|v| _mm256_set1_ps(v));
     let (dyz, ivyz) = (_mm256_set1_ps(r.dyz), _mm256_set1_ps(r.ivyz));
-    // One block of 8 cells of the colour from e (a macro: a closure might not be compiled
-    // with this function's AVX2).
+    // x[e − 1..e + 7] and x[e + 7..e + 15] (the x⁻ neighbours of a block) are formed from
+    // the block's own loads of x[e..e + 16] shifted by one cell, the cell before carried in
+    // lane 0 of `carry` (a value of the other colour, which no store changes). Loading them
+    // from memory instead read 4 bytes the previous block had just stored with a 32-byte
+    // store: a load that overlaps a recent store only in part cannot take its data from the
+    // store buffer, so every block waited for the previous one's division and store (perf:
+    // most of the smoother's time on that load, 2026-12-24).
+    let shift = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
+    // One block of 8 cells of the colour from e, with x[e − 1] in lane 0 of `carry`; gives
+    // x[e + 15] in lane 0 (the next block's carry). A macro: a closure might not be compiled
+    // with this function's AVX2.
     macro_rules! block {
-        ($e:expr) => {{
+        ($e:expr, $carry:expr) => {{
             let e: usize = $e;
-            let other = if zero_start {
-                _mm256_setzero_ps()
+            if zero_start {
+                let iw = evens!(t.inv_width[0].as_ptr().add(e));
+                let bv = _mm256_mul_ps(evens!(bp.add(e)), _mm256_mul_ps(iw, ivyz));
+                let rhs = _mm256_add_ps(bv, _mm256_setzero_ps());
+                let diag = _mm256_add_ps(evens!(t.diag[0].as_ptr().add(e)), dyz);
+                let v = _mm256_div_ps(rhs, diag);
+                let zero = _mm256_setzero_ps();
+                _mm256_storeu_ps(row.add(e), _mm256_unpacklo_ps(v, zero));
+                _mm256_storeu_ps(row.add(e + 8), _mm256_unpackhi_ps(v, zero));
+                zero
             } else {
-                _mm256_shuffle_ps::<0xDD>(
-                    _mm256_loadu_ps(row.add(e)),
-                    _mm256_loadu_ps(row.add(e + 8)),
-                )
-            };
-            let s = if zero_start {
-                _mm256_setzero_ps()
-            } else {
+                let (lo, hi) = (_mm256_loadu_ps(row.add(e)), _mm256_loadu_ps(row.add(e + 8)));
+                let (lo_r, hi_r) = (
+                    _mm256_permutevar8x32_ps(lo, shift),
+                    _mm256_permutevar8x32_ps(hi, shift),
+                );
+                let before_lo = _mm256_blend_ps::<1>(lo_r, $carry);
+                let before_hi = _mm256_blend_ps::<1>(hi_r, lo_r);
+                let other = _mm256_shuffle_ps::<0xDD>(lo, hi);
+                let xm = _mm256_shuffle_ps::<0x88>(before_lo, before_hi);
                 let mut s = _mm256_mul_ps(oy0, evens!(x.add(r.ym + e)));
                 s = _mm256_add_ps(s, _mm256_mul_ps(oy1, evens!(x.add(r.yp + e))));
                 s = _mm256_add_ps(s, _mm256_mul_ps(oz0, evens!(x.add(r.zm + e))));
                 s = _mm256_add_ps(s, _mm256_mul_ps(oz1, evens!(x.add(r.zp + e))));
-                let xm = evens!(row.add(e - 1));
                 let ol = evens!(t.off_lo[0].as_ptr().add(e));
                 s = _mm256_add_ps(s, _mm256_mul_ps(ol, xm));
                 let oh = evens!(t.off_hi[0].as_ptr().add(e));
-                _mm256_add_ps(s, _mm256_mul_ps(oh, other))
-            };
-            let iw = evens!(t.inv_width[0].as_ptr().add(e));
-            let bv = _mm256_mul_ps(evens!(bp.add(e)), _mm256_mul_ps(iw, ivyz));
-            let rhs = _mm256_add_ps(bv, s);
-            let diag = _mm256_add_ps(evens!(t.diag[0].as_ptr().add(e)), dyz);
-            let v = _mm256_div_ps(rhs, diag);
-            _mm256_storeu_ps(row.add(e), _mm256_unpacklo_ps(v, other));
-            _mm256_storeu_ps(row.add(e + 8), _mm256_unpackhi_ps(v, other));
+                s = _mm256_add_ps(s, _mm256_mul_ps(oh, other));
+                let iw = evens!(t.inv_width[0].as_ptr().add(e));
+                let bv = _mm256_mul_ps(evens!(bp.add(e)), _mm256_mul_ps(iw, ivyz));
+                let rhs = _mm256_add_ps(bv, s);
+                let diag = _mm256_add_ps(evens!(t.diag[0].as_ptr().add(e)), dyz);
+                let v = _mm256_div_ps(rhs, diag);
+                _mm256_storeu_ps(row.add(e), _mm256_unpacklo_ps(v, other));
+                _mm256_storeu_ps(row.add(e + 8), _mm256_unpackhi_ps(v, other));
+                hi_r
+            }
         }};
+    }
+    // x[i − 1] in lane 0 (a cell of the other colour: not yet stored in this half-sweep).
+    macro_rules! before {
+        ($i:expr) => {
+            _mm256_set1_ps(*row.add($i - 1))
+        };
     }
     let mut e = first;
     if e == 0 {
@@ -496,17 +520,21 @@ unsafe fn colour_row_avx2(
         colour_cell(t, nx, r, x, b, 0, zero_start);
         e = 2;
     }
-    // The blocks: from e on, the last one moved back to end at nx − 1 or nx − 2 (by the
-    // colour's parity) where the row does not split into whole blocks. A moved block
-    // overlaps the one before it, which only recomputes cells of the colour from the same
-    // other-colour cells, giving the same bits: it is idempotent.
+    // The blocks: from e on, and one more moved back to end at nx − 1 or nx − 2 (by the
+    // colour's parity) where the row does not split into whole blocks. The moved block
+    // overlaps its neighbour, which only recomputes cells of the colour from the same
+    // other-colour cells, giving the same bits: it is idempotent. It runs first, so that
+    // the others' loads do not meet its fresh stores.
     let blocks_end = if nx >= e + 16 {
         let last = nx - 16 - ((nx - 16 - e) & 1);
-        while e < last {
-            block!(e);
+        if (last - e) % 16 != 0 {
+            block!(last, before!(last));
+        }
+        let mut carry = before!(e);
+        while e <= last {
+            carry = block!(e, carry);
             e += 16;
         }
-        block!(last);
         last + 16
     } else {
         e
