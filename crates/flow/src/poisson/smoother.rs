@@ -527,7 +527,7 @@ unsafe fn colour_row_avx2(
     // the others' loads do not meet its fresh stores.
     let blocks_end = if nx >= e + 16 {
         let last = nx - 16 - ((nx - 16 - e) & 1);
-        if (last - e) % 16 != 0 {
+        if !(last - e).is_multiple_of(16) {
             block!(last, before!(last));
         }
         let mut carry = before!(e);
