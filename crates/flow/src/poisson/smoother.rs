@@ -109,12 +109,12 @@ impl Isa {
 /// none: its coefficient is 0) and the y/z table entries.
 pub(super) struct RowCtx<T> {
     pub(super) c0: usize,
-    pub(super) ym: usize,
-    pub(super) yp: usize,
-    pub(super) zm: usize,
-    pub(super) zp: usize,
-    pub(super) oy: [T; 2],
-    pub(super) oz: [T; 2],
+    ym: usize,
+    yp: usize,
+    zm: usize,
+    zp: usize,
+    oy: [T; 2],
+    oz: [T; 2],
     /// diag_y[j] + diag_z[k], w_y[j]·w_z[k], 1/(w_y[j]·w_z[k]).
     pub(super) dyz: T,
     pub(super) vyz: T,
@@ -330,7 +330,6 @@ unsafe fn half_sweep_plane<const AVX2: bool>(
     let n = level.n;
     let [nx, ny, _] = n;
     let t = &level.t32;
-    let irr = &level.irr;
     for j in 0..ny {
         let r = row_ctx(t, n, j, k);
         if zero_start {
@@ -345,6 +344,24 @@ unsafe fn half_sweep_plane<const AVX2: bool>(
         }
         colour_row(t, nx, &r, x, b, first, zero_start);
     }
+    irregular_cells(level, x, b, colour, zero_start, k);
+}
+
+/// The irregular cells of plane k of colour `colour`, each from its own row (after the
+/// rows from the tables, which wrote them with the tables' coefficients).
+///
+/// # Safety
+/// As [`half_sweep_plane`].
+#[inline(always)]
+unsafe fn irregular_cells(
+    level: &Level,
+    x: *mut f32,
+    b: &[f32],
+    colour: usize,
+    zero_start: bool,
+    k: usize,
+) {
+    let (n, t, irr) = (level.n, &level.t32, &level.irr);
     for q in irr.plane_start[k]..irr.plane_start[k + 1] {
         let c = irr.cell[q];
         let ijk = irr_ijk(irr, q, k);
@@ -565,7 +582,6 @@ unsafe fn half_sweep_plane_full_rows(
     let n = level.n;
     let [nx, ny, _] = n;
     let t = &level.t32;
-    let irr = &level.irr;
     let mut s = [0f32; ROW];
     for j in 0..ny {
         let r = row_ctx(t, n, j, k);
@@ -601,24 +617,7 @@ unsafe fn half_sweep_plane_full_rows(
             i0 += len;
         }
     }
-    for q in irr.plane_start[k]..irr.plane_start[k + 1] {
-        let c = irr.cell[q];
-        let ijk = irr_ijk(irr, q, k);
-        if (ijk[0] + ijk[1] + k) & 1 != colour {
-            continue;
-        }
-        let row = &irr.row32[q];
-        let s = if zero_start {
-            0.0
-        } else {
-            offdiag_cell(n, row, x, c, ijk)
-        };
-        *x.add(c) = if row[6] > 0.0 {
-            (b[c] * inv_volume(t, ijk) + s) / row[6]
-        } else {
-            0.0
-        };
-    }
+    irregular_cells(level, x, b, colour, zero_start, k);
 }
 
 /// [`half_sweep`] through [`half_sweep_plane_full_rows`] (serial), the test's reference.

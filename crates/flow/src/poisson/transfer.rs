@@ -1,9 +1,8 @@
 //! Grid transfers of the V-cycle: the fine residual fused with its restriction (summed over
 //! the fine cells of each coarse cell), and the piecewise-constant prolongation.
 
-use super::level::Tables;
 use super::level::{Coarsening, Level, Run, ROW};
-use super::smoother::{irr_ijk, offdiag_cell, row_ctx, volume, Isa, RowCtx};
+use super::smoother::{irr_ijk, offdiag_cell, offdiag_row, row_ctx, volume, Isa};
 use rayon::prelude::*;
 
 /// Coarse b = Σ over the fine cells each coarse cell covers of the fine residual
@@ -105,7 +104,13 @@ fn residual_restrict_plane(
                 let len = end - i0;
                 let s = &mut s[..len];
                 // SAFETY: x is a whole level vector (asserted by the caller's lengths).
-                unsafe { residual_row(t, nx, &r, x.as_ptr(), b, i0, s) };
+                unsafe { offdiag_row(t, nx, &r, x.as_ptr(), i0, s) };
+                let xx = &x[r.c0 + i0..r.c0 + i0 + len];
+                let bb = &b[r.c0 + i0..r.c0 + i0 + len];
+                let (w, dx) = (&t.width[0][i0..i0 + len], &t.diag[0][i0..i0 + len]);
+                for i in 0..len {
+                    s[i] = bb[i] - w[i] * r.vyz * ((dx[i] + r.dyz) * xx[i] - s[i]);
+                }
                 // Irregular cells of this segment.
                 while q < q_end && irr.cell[q] < r.c0 + i0 + len {
                     let c = irr.cell[q];
@@ -130,63 +135,6 @@ fn residual_restrict_plane(
                 i0 = end;
             }
         }
-    }
-}
-
-/// s[i] = b − V(diag·x − Σ off·x_nb) for the cells i0..i0 + s.len() of the row, regular
-/// coefficients (the irregular cells are recomputed afterwards): the off-diagonal sum of
-/// `smoother::offdiag_row` (the same terms in the same order, the missing x-neighbours of
-/// the row's end cells left out) with the residual in the same loop, one pass over the
-/// segment instead of two.
-///
-/// # Safety
-/// `x` must point to a level vector (all `n[0]·n[1]·n[2]` cells readable).
-#[inline(always)]
-unsafe fn residual_row(
-    t: &Tables<f32>,
-    nx: usize,
-    r: &RowCtx<f32>,
-    x: *const f32,
-    b: &[f32],
-    i0: usize,
-    s: &mut [f32],
-) {
-    let len = s.len();
-    let at = |base: usize| std::slice::from_raw_parts(x.add(base + i0), len);
-    let (ym, yp, zm, zp, xx) = (at(r.ym), at(r.yp), at(r.zm), at(r.zp), at(r.c0));
-    let bb = &b[r.c0 + i0..r.c0 + i0 + len];
-    let (ol, oh) = (&t.off_lo[0][i0..i0 + len], &t.off_hi[0][i0..i0 + len]);
-    let (w, dx) = (&t.width[0][i0..i0 + len], &t.diag[0][i0..i0 + len]);
-    let lo = usize::from(i0 == 0);
-    let hi = len - usize::from(i0 + len == nx);
-    if lo < hi {
-        // Cells with both x-neighbours: one pass over contiguous slices.
-        let m = hi - lo;
-        let xm = std::slice::from_raw_parts(x.add(r.c0 + i0 + lo - 1), m);
-        let xp = std::slice::from_raw_parts(x.add(r.c0 + i0 + lo + 1), m);
-        let (ym, yp, zm, zp) = (&ym[lo..hi], &yp[lo..hi], &zm[lo..hi], &zp[lo..hi]);
-        let (ol, oh, sm) = (&ol[lo..hi], &oh[lo..hi], &mut s[lo..hi]);
-        let (xx, bb, w, dx) = (&xx[lo..hi], &bb[lo..hi], &w[lo..hi], &dx[lo..hi]);
-        for i in 0..m {
-            let o = r.oy[0] * ym[i]
-                + r.oy[1] * yp[i]
-                + r.oz[0] * zm[i]
-                + r.oz[1] * zp[i]
-                + ol[i] * xm[i]
-                + oh[i] * xp[i];
-            sm[i] = bb[i] - w[i] * r.vyz * ((dx[i] + r.dyz) * xx[i] - o);
-        }
-    }
-    // The row's end cells (first: no low neighbour, last: no high one).
-    for i in (0..lo).chain(hi.max(lo)..len) {
-        let mut o = r.oy[0] * ym[i] + r.oy[1] * yp[i] + r.oz[0] * zm[i] + r.oz[1] * zp[i];
-        if i >= lo {
-            o += ol[i] * *x.add(r.c0 + i0 + i - 1);
-        }
-        if i < hi {
-            o += oh[i] * *x.add(r.c0 + i0 + i + 1);
-        }
-        s[i] = bb[i] - w[i] * r.vyz * ((dx[i] + r.dyz) * xx[i] - o);
     }
 }
 
