@@ -14,8 +14,9 @@ use super::reduce::{
 };
 #[cfg(test)]
 use super::reduce::{dot, map_planes2};
-use super::smoother::{apply_plane, Isa};
+use super::smoother::apply_plane;
 use super::{Boundary, PoissonError, PoissonGrid, SolveStats};
+use crate::simd::Isa;
 
 /// The pressure solver: owns its work arrays, so `solve` allocates nothing.
 pub struct Poisson {

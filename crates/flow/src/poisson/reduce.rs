@@ -5,7 +5,7 @@
 
 use rayon::prelude::*;
 
-use super::smoother::Isa;
+use crate::simd::isa_kernels;
 
 fn serial_sum<const N: usize>(partials: &[[f64; N]]) -> [f64; N] {
     let mut total = [0.0; N];
@@ -190,38 +190,6 @@ impl Acc {
         let a = std::hint::black_box(self.lanes);
         (a[0] + a[1]) + (a[2] + a[3]) + self.tail
     }
-}
-
-/// `isa_kernels! { /// doc
-/// fn name(a: A, …) -> R => body; … }` defines `name(isa, a, …)`, which runs `body(a, …)`
-/// in the build `isa` names: the baseline target's or the same code compiled with AVX2. As
-/// `crate::simd::avx2_or_baseline!`, with the build passed in (`Isa::detect()` in the solve)
-/// so that the tests can run both builds on an AVX2 machine.
-macro_rules! isa_kernels {
-    ($(
-        $(#[$meta:meta])*
-        $vis:vis fn $name:ident ( $($arg:ident : $ty:ty),* $(,)? ) $(-> $ret:ty)? => $body:ident;
-    )*) => {$(
-        $(#[$meta])*
-        #[inline]
-        $vis fn $name(isa: Isa, $($arg: $ty),*) $(-> $ret)? {
-            /// The body compiled with AVX2.
-            ///
-            /// # Safety
-            /// The CPU must support AVX2.
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2")]
-            unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
-                $body($($arg),*)
-            }
-            match isa {
-                Isa::Baseline => $body($($arg),*),
-                // SAFETY: `Isa::Avx2` is what `Isa::detect` gives on a CPU with AVX2.
-                #[cfg(target_arch = "x86_64")]
-                Isa::Avx2 => unsafe { avx2($($arg),*) },
-            }
-        }
-    )*};
 }
 
 /// The read-only operands of the CG update on one plane: direction d, q = M d, the

@@ -15,6 +15,7 @@
 //! symmetric operator (post-smoother = adjoint of the pre-smoother), as CG requires.
 
 use super::level::{Irregular, Level, Row, Tables, PAR_MIN_CELLS, ROW};
+use crate::simd::Isa;
 use rayon::prelude::*;
 use std::ops::{Add, AddAssign, Div, Mul, Sub};
 
@@ -79,29 +80,6 @@ unsafe impl<T> Sync for SharedMut<T> {}
 impl<T> SharedMut<T> {
     fn get(self) -> *mut T {
         self.0
-    }
-}
-
-/// Which build of the row kernels runs: the baseline target's (SSE2) or the same code
-/// compiled with AVX2 enabled (8 f32 / 4 f64 lanes instead of 4 / 2). Both perform the same
-/// IEEE operations in the same order (no FMA is enabled, and no reduction is reordered), so
-/// they give the same bits; the choice only changes the speed.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub(super) enum Isa {
-    Baseline,
-    #[cfg(target_arch = "x86_64")]
-    Avx2,
-}
-
-impl Isa {
-    /// The fastest build this CPU runs (`is_x86_feature_detected!` caches its answer).
-    #[inline]
-    pub(super) fn detect() -> Self {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return Isa::Avx2;
-        }
-        Isa::Baseline
     }
 }
 

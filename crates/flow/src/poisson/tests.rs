@@ -486,8 +486,9 @@ fn poisson_apply_matches_the_face_by_face_operator() {
 /// blocks; the sphere gives irregular rows.
 fn poisson_avx2_kernels_match_the_baseline_bit_for_bit() {
     use super::level::Level;
-    use super::smoother::{apply_plane_isa, half_sweep_isa, Isa};
+    use super::smoother::{apply_plane_isa, half_sweep_isa};
     use super::transfer::{prolong_add_isa, residual_restrict_isa};
+    use crate::simd::Isa;
     if Isa::detect() == Isa::Baseline {
         eprintln!("no AVX2 on this CPU: only the baseline build runs, nothing to compare");
         return;
@@ -551,7 +552,8 @@ fn poisson_avx2_kernels_match_the_baseline_bit_for_bit() {
 /// (an update must not turn −0 into +0 or the reverse).
 fn colour_only_half_sweep_matches_the_full_row_form_bit_for_bit() {
     use super::level::Level;
-    use super::smoother::{half_sweep_full_rows, half_sweep_isa, Isa};
+    use super::smoother::{half_sweep_full_rows, half_sweep_isa};
+    use crate::simd::Isa;
     for n in [1usize, 2, 3, 5, 16, 17, 18, 23, 33, 41, 600] {
         let (mut g, _) = case(Case::StretchedSphere, 8);
         g.widths[0] = stretched_widths(n.div_ceil(2), n / 2, 2.0 / 8.0, 1.1);
@@ -621,7 +623,7 @@ fn odd_sphere_case(singular: bool) -> (PoissonGrid, [Vec<f64>; 3]) {
 /// residual, for the residual and the energy stops, from zero and warm started (p and the
 /// search direction carried from the previous solve), non-singular and singular.
 fn poisson_fused_cg_matches_the_unfused_solve_bit_for_bit() {
-    use super::smoother::Isa;
+    use crate::simd::Isa;
     let mut isas = vec![Isa::Baseline];
     if Isa::detect() != Isa::Baseline {
         isas.push(Isa::detect());
@@ -703,7 +705,8 @@ fn poisson_fused_cg_matches_the_unfused_solve_bit_for_bit() {
 /// here only to check the run-wise kernels of transfer.rs bit for bit.
 mod scatter_transfers {
     use super::super::level::{Coarsening, Level, ROW};
-    use super::super::smoother::{irr_ijk, offdiag_cell, offdiag_row, row_ctx, volume, Isa};
+    use super::super::smoother::{irr_ijk, offdiag_cell, offdiag_row, row_ctx, volume};
+    use crate::simd::Isa;
 
     #[inline(always)]
     fn restrict_plane(
@@ -862,8 +865,8 @@ mod scatter_transfers {
 /// segment end at 512, with closed and partly open faces near it.
 fn poisson_run_transfers_match_the_cell_by_cell_scatter_bit_for_bit() {
     use super::level::Level;
-    use super::smoother::Isa;
     use super::transfer::{prolong_add_isa, residual_restrict_isa};
+    use crate::simd::Isa;
 
     let (g1, beta1) = case(Case::StretchedSphere, 22);
     // x: one wide cell (it does not merge with its neighbour at the first coarsening), 1000

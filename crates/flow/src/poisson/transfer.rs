@@ -2,7 +2,8 @@
 //! the fine cells of each coarse cell), and the piecewise-constant prolongation.
 
 use super::level::{Coarsening, Level, Run, ROW};
-use super::smoother::{irr_ijk, offdiag_cell, offdiag_row, row_ctx, volume, Isa};
+use super::smoother::{irr_ijk, offdiag_cell, offdiag_row, row_ctx, volume};
+use crate::simd::{isa_kernels, Isa};
 use rayon::prelude::*;
 
 /// Coarse b = Σ over the fine cells each coarse cell covers of the fine residual
@@ -32,11 +33,8 @@ pub(super) fn residual_restrict_isa(
     par: bool,
 ) {
     assert!(x.len() == fine.cells() && b.len() == fine.cells());
-    let body = |(kc, out): (usize, &mut [f32])| match isa {
-        Isa::Baseline => residual_restrict_plane(fine, nc, map, x, b, kc, out),
-        // SAFETY: the CPU has AVX2 (`Isa::detect`).
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { residual_restrict_plane_avx2(fine, nc, map, x, b, kc, out) },
+    let body = |(kc, out): (usize, &mut [f32])| {
+        residual_restrict_plane_isa(isa, fine, nc, map, x, b, kc, out)
     };
     let plane = nc[0] * nc[1];
     if par {
@@ -46,22 +44,28 @@ pub(super) fn residual_restrict_isa(
     }
 }
 
-/// [`residual_restrict_plane`] compiled with AVX2.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn residual_restrict_plane_avx2(
-    fine: &Level,
-    nc: [usize; 3],
-    map: &Coarsening,
-    x: &[f32],
-    b: &[f32],
-    kc: usize,
-    out: &mut [f32],
-) {
-    residual_restrict_plane(fine, nc, map, x, b, kc, out);
+isa_kernels! {
+    /// [`residual_restrict_plane`] in the build `isa`.
+    #[allow(clippy::too_many_arguments)]
+    fn residual_restrict_plane_isa(
+        fine: &Level,
+        nc: [usize; 3],
+        map: &Coarsening,
+        x: &[f32],
+        b: &[f32],
+        kc: usize,
+        out: &mut [f32],
+    ) => residual_restrict_plane;
+
+    /// [`prolong_plane`] in the build `isa`.
+    fn prolong_plane_isa(
+        nf: [usize; 3],
+        nc: [usize; 3],
+        map: &Coarsening,
+        xc: &[f32],
+        kf: usize,
+        xp: &mut [f32],
+    ) => prolong_plane;
 }
 
 /// Coarse plane kc of [`residual_restrict`]; `x`, `b` are whole fine-level vectors.
@@ -194,35 +198,13 @@ pub(super) fn prolong_add_isa(
     x: &mut [f32],
     par: bool,
 ) {
-    let body = |(kf, xp): (usize, &mut [f32])| match isa {
-        Isa::Baseline => prolong_plane(nf, nc, map, xc, kf, xp),
-        // SAFETY: the CPU has AVX2 (`Isa::detect`).
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { prolong_plane_avx2(nf, nc, map, xc, kf, xp) },
-    };
+    let body = |(kf, xp): (usize, &mut [f32])| prolong_plane_isa(isa, nf, nc, map, xc, kf, xp);
     let plane = nf[0] * nf[1];
     if par {
         x.par_chunks_mut(plane).enumerate().for_each(body);
     } else {
         x.chunks_mut(plane).enumerate().for_each(body);
     }
-}
-
-/// [`prolong_plane`] compiled with AVX2.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn prolong_plane_avx2(
-    nf: [usize; 3],
-    nc: [usize; 3],
-    map: &Coarsening,
-    xc: &[f32],
-    kf: usize,
-    xp: &mut [f32],
-) {
-    prolong_plane(nf, nc, map, xc, kf, xp);
 }
 
 /// Fine plane kf of [`prolong_add`].
