@@ -61,6 +61,11 @@ fn runs(start: &[usize]) -> Vec<Run> {
     let mut runs: Vec<Run> = Vec::new();
     for (c, w) in start.windows(2).enumerate() {
         let ratio = w[1] - w[0];
+        // `coarsen` merges pairs only; the transfers know ratios 1 and 2.
+        assert!(
+            ratio == 1 || ratio == 2,
+            "coarse cell {c} covers {ratio} fine cells"
+        );
         match runs.last_mut() {
             Some(r) if r.ratio == ratio => r.len += 1,
             _ => runs.push(Run {
