@@ -308,8 +308,9 @@ mod tests {
     #[test]
     /// The limiter's `max`/`min` give the bits of `f64::max`/`f64::min` for every ordering
     /// of values with ties, signed zeros among them (+0 against −0 is where a select and
-    /// IEEE maxNum may differ), and for random operands: scalar, in the baseline build's
-    /// vector loop and in the AVX2 build's.
+    /// IEEE maxNum may differ), and for random operands (`test_support::random_field`, with
+    /// signed zeros of its own): scalar, in the baseline build's vector loop and in the AVX2
+    /// build's.
     fn limiter_min_max_match_the_std_ones_bit_for_bit() {
         let vals = [
             0.0,
@@ -335,17 +336,8 @@ mod tests {
                 }
             }
         }
-        let mut seed: u64 = 12345;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
-        for _ in 0..4096 {
-            a.push(next());
-            b.push(next());
-            c.push(next());
+        for (v, seed) in [(&mut a, 1), (&mut b, 2), (&mut c, 3)] {
+            v.extend(crate::test_support::random_field(4096, seed));
         }
         let n = a.len();
         for run in [medians, medians_best] {
