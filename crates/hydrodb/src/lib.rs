@@ -3,7 +3,7 @@
 //!
 //! Modules: [`case`] (the tow case file), [`run`] (one tow to its steady state, streamed and
 //! resumable), [`drift`] (a sweep over β), [`coefficients`] (non-dimensional forces, friction lines, the wall report),
-//! [`report`] (plot and summary text).
+//! [`report`] (plot and summary text), [`sections`] (the load distribution along the hull).
 
 // Force/moment arrays are indexed by component in several arrays at once.
 #![allow(clippy::needless_range_loop)]
@@ -13,6 +13,7 @@ pub mod coefficients;
 pub mod drift;
 pub mod report;
 pub mod run;
+pub mod sections;
 
 pub use case::{TowCase, TowSetup};
 pub use run::{run_tow, Stopped, TowResult, TowRun};

@@ -468,6 +468,11 @@ pub fn run_tow(case: &TowCase, setup: &TowSetup, opts: &TowRun) -> anyhow::Resul
             &work.join("summary.txt"),
             crate::report::summary(&result).as_bytes(),
         )?;
+        casefile::write_atomic(
+            &work.join(crate::sections::SECTIONS_FILE),
+            crate::sections::to_csv(&crate::sections::sectional_loads(&sim, case.fluid.rho))
+                .as_bytes(),
+        )?;
         for f in [CHECKPOINT_FILE, RUN_STATE_FILE, STATUS_FILE] {
             let _ = std::fs::remove_file(work.join(f));
         }

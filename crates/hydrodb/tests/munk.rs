@@ -61,5 +61,65 @@ fn inviscid_spheroid_at_drift_feels_the_munk_moment() {
     // No side force in potential flow: measured |Y'| = 0.10 |N'|, growing with the numerical
     // wake; the former stencils read 2.0 |N'|.
     assert!(y.abs() < 0.2 * n.abs(), "Y' {y} vs N' {n}");
+    check_sections(&dir.join("out"));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The slices of `sections.csv` add up to the last step's pressure force in the history (the
+/// same cells' p g, binned: equal to rounding), there is no friction under free slip, and the
+/// side force is the potential flow's couple: slender-body theory puts a lateral force
+/// −ρπUv d(r²)/dx per unit length on the hull (Newman 1977, §7.11), of one sign on the fore
+/// half and the other on the aft half, cancelling in the sum, with the moment of the couple
+/// turning the body the way N does.
+fn check_sections(out: &std::path::Path) {
+    let text = std::fs::read_to_string(out.join("sections.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(rows.len() >= 10, "{} slices", rows.len());
+    let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let header: Vec<&str> = hist.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = hist
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let col = |name: &str| last[header.iter().position(|h| *h == name).unwrap()];
+    let (px, py, mz) = (col("px_n"), col("py_n"), col("pmz_nm"));
+    let sum = |j: usize| rows.iter().map(|r| r[j]).sum::<f64>();
+    let scale = rows.iter().map(|r| r[2].abs() + r[3].abs()).sum::<f64>();
+    // Summation order differs from the solver's (cell order): rounding only.
+    assert!((sum(2) - px).abs() <= 1e-9 * scale, "X {} vs {px}", sum(2));
+    assert!((sum(3) - py).abs() <= 1e-9 * scale, "Y {} vs {py}", sum(3));
+    for j in 5..8 {
+        assert_eq!(sum(j), 0.0, "friction under free slip");
+    }
+    let (mut fore, mut aft, mut couple) = (0.0, 0.0, 0.0);
+    for r in &rows {
+        let x = 0.5 * (r[0] + r[1]);
+        if x > 0.0 {
+            fore += r[3];
+        } else {
+            aft += r[3];
+        }
+        couple += x * r[3];
+    }
+    eprintln!("sections: Y fore {fore:.4e} N, aft {aft:.4e} N, couple {couple:.4e} N m, pressure N {mz:.4e} N m");
+    assert!(fore * aft < 0.0, "fore {fore}, aft {aft}");
+    // Measured |Y| = 0.10 |N'| in coefficients (above), i.e. a net force well below each
+    // half's: 5x leaves room for the wake's growth.
+    assert!(
+        fore.abs() > 5.0 * (fore + aft).abs(),
+        "fore {fore}, aft {aft}"
+    );
+    // The couple is N about the origin (moment point), bar the slices' widths: binned at the
+    // slice centres the arm of each cell is off by at most half a slice, so 25 % here.
+    assert!(
+        couple * mz > 0.0 && (couple / mz - 1.0).abs() < 0.25,
+        "couple {couple} vs N {mz}"
+    );
 }

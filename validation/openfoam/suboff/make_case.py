@@ -296,6 +296,14 @@ functions
         // Roddy's moment reference, 2.013 m aft of the nose on the axis = the body origin.
         CofR            (0 0 0);
         log             false;
+        // The load distribution along the hull (forceBin.dat: pressure and viscous parts
+        // per slice), as hydrodb's sections.csv: 96 slices over the hull's x extent.
+        binData
+        {{
+            nBin        96;
+            direction   (1 0 0);
+            cumulative  no;
+        }}
     }}
 
     yPlus

@@ -1,0 +1,91 @@
+//! The load distribution along the body's x axis: the force on each slice of the hull, its
+//! pressure and friction parts apart, written by every tow as `sections.csv`. Where along
+//! the hull a side force or a drag comes from is what a designer and a model check need
+//! (a slender-body estimate puts the potential side force on the ends, the viscous one on
+//! the afterbody).
+//!
+//! Pressure: each cut cell's share p_c g_c of the pressure force (the same sum as the solver's
+//! pressure force, binned by the cell centre's x). Friction: each wall-model column's
+//! ρ τ_w S along its component at the column's face centre (τ_w at the last step; the force
+//! history's friction uses the predictor's AB2 weights, so the two differ by a step's
+//! change). Under no-slip or free slip the friction columns are zero. Whole body: the mirror
+//! planes' factors are applied, so the slices add up to the history's force.
+
+use flow::Simulation;
+use std::fmt::Write as _;
+
+/// The file a tow writes its sections to.
+pub const SECTIONS_FILE: &str = "sections.csv";
+
+/// One slice x ∈ [x_lo, x_hi) of the hull (body axes, origin at the moment point).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Section {
+    pub x_lo: f64,
+    pub x_hi: f64,
+    /// Pressure force (X, Y, Z) on the slice [N].
+    pub pressure: [f64; 3],
+    /// Friction force (X, Y, Z) on the slice [N].
+    pub friction: [f64; 3],
+}
+
+/// The loads of `sim`'s body in slices two grid cells wide along x, from the first to the
+/// last cell that the body cuts (so the slices of two runs on one grid are the same), fluid
+/// density `rho`. A wall column belongs to the cell its face centre lies in (an x-face to
+/// the cell above its edge), clamped to the first and last slice.
+pub fn sectional_loads(sim: &Simulation, rho: f64) -> Vec<Section> {
+    let g = sim.grid();
+    let mask = sim.mask();
+    let p = sim.pressure();
+    let sym = sim.symmetry_factor();
+    let cell_i: Vec<usize> = mask
+        .body_cells
+        .iter()
+        .map(|bc| g.position(bc.padded)[0])
+        .collect();
+    let (Some(&lo), Some(&hi)) = (cell_i.iter().min(), cell_i.iter().max()) else {
+        return Vec::new();
+    };
+    let bins = (hi - lo) / 2 + 1;
+    let bin = |i: usize| (i.saturating_sub(lo) / 2).min(bins - 1);
+    let mut out: Vec<Section> = (0..bins)
+        .map(|b| Section {
+            x_lo: g.edge[0][lo + 2 * b],
+            x_hi: g.edge[0][(lo + 2 * b + 2).min(hi + 1)],
+            pressure: [0.0; 3],
+            friction: [0.0; 3],
+        })
+        .collect();
+    for (bc, &i) in mask.body_cells.iter().zip(&cell_i) {
+        let s = &mut out[bin(i)];
+        for j in 0..3 {
+            s.pressure[j] += p[bc.cell] * bc.g[j] * sym[j];
+        }
+    }
+    if let (Some(wm), Some(profiles)) = (sim.wall_model(), sim.wall_profiles()) {
+        for (c, col) in wm.columns.iter().enumerate() {
+            let f = rho * wm.stress(profiles, c) * col.unit_load[col.comp];
+            out[bin(g.position(col.padded)[0])].friction[col.comp] += f * sym[col.comp];
+        }
+    }
+    out
+}
+
+/// The sections as CSV: slice bounds [m], the forces per slice [N] and per unit length
+/// [N/m], pressure and friction apart.
+pub fn to_csv(sections: &[Section]) -> String {
+    let mut s = String::from(
+        "x_lo_m,x_hi_m,px_n,py_n,pz_n,fx_n,fy_n,fz_n,px_n_per_m,py_n_per_m,pz_n_per_m,fx_n_per_m,fy_n_per_m,fz_n_per_m\n",
+    );
+    for sec in sections {
+        let w = sec.x_hi - sec.x_lo;
+        let _ = write!(s, "{:e},{:e}", sec.x_lo, sec.x_hi);
+        for v in sec.pressure.iter().chain(&sec.friction) {
+            let _ = write!(s, ",{v:e}");
+        }
+        for v in sec.pressure.iter().chain(&sec.friction) {
+            let _ = write!(s, ",{:e}", v / w);
+        }
+        s.push('\n');
+    }
+    s
+}
