@@ -123,6 +123,22 @@ enum Command {
         #[arg(long, default_value = "peer")]
         peer_label: String,
     },
+    /// Plot the load along the hull of finished tows (their sections.csv) side by side:
+    /// axial and side force per unit length, and the side force summed from the stern.
+    Sections {
+        /// sections.csv files, or the tow folders holding them.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Legend labels, comma-separated, one per input (default: the folder names).
+        #[arg(long, value_delimiter = ',')]
+        labels: Option<Vec<String>>,
+        /// Output stem: writes <out>.png and <out>.svg.
+        #[arg(long)]
+        out: PathBuf,
+        /// Plot title.
+        #[arg(long, default_value = "load along the hull")]
+        title: String,
+    },
     /// Redraw force_history.png/svg of a finished or interrupted tow from its history.csv.
     Replot {
         case: PathBuf,
@@ -268,6 +284,42 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             for w in hydrodb::coefficients::validity_warnings(&case, &setup, g.h) {
                 println!("  warning: {w}");
             }
+            Ok(())
+        }
+        Command::Sections {
+            inputs,
+            labels,
+            out,
+            title,
+        } => {
+            if let Some(l) = &labels {
+                if l.len() != inputs.len() {
+                    return Err(InputError(format!(
+                        "--labels: {} labels for {} inputs",
+                        l.len(),
+                        inputs.len()
+                    ))
+                    .into());
+                }
+            }
+            let mut runs = Vec::new();
+            for (k, input) in inputs.iter().enumerate() {
+                let file = if input.is_dir() {
+                    input.join(hydrodb::sections::SECTIONS_FILE)
+                } else {
+                    input.clone()
+                };
+                let label = match &labels {
+                    Some(l) => l[k].clone(),
+                    None => input.file_name().map_or_else(
+                        || input.display().to_string(),
+                        |n| n.to_string_lossy().into_owned(),
+                    ),
+                };
+                runs.push((label, hydrodb::sections::read_csv(&file)?));
+            }
+            hydrodb::sections::plot(&out, &title, &runs)?;
+            println!("{}.png and .svg written", out.display());
             Ok(())
         }
         Command::Replot {

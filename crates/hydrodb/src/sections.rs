@@ -89,3 +89,88 @@ pub fn to_csv(sections: &[Section]) -> String {
     }
     s
 }
+
+/// Read a `sections.csv` (ours, or another code's in the same columns).
+pub fn read_csv(path: &std::path::Path) -> anyhow::Result<Vec<Section>> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or("");
+    if !header.starts_with("x_lo_m,x_hi_m,px_n,py_n,pz_n,fx_n,fy_n,fz_n") {
+        anyhow::bail!("{}: not a sections.csv (header {header:?})", path.display());
+    }
+    let mut out = Vec::new();
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let v: Vec<f64> = line
+            .split(',')
+            .take(8)
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|e| anyhow::anyhow!("{}: line {}: {e}", path.display(), n + 2))?;
+        if v.len() != 8 {
+            anyhow::bail!("{}: line {}: 8 numbers expected", path.display(), n + 2);
+        }
+        out.push(Section {
+            x_lo: v[0],
+            x_hi: v[1],
+            pressure: [v[2], v[3], v[4]],
+            friction: [v[5], v[6], v[7]],
+        });
+    }
+    Ok(out)
+}
+
+/// `stem`.png/svg: for each labelled set of sections, the axial and side force per unit
+/// length (pressure + friction) along x, and each summed from the stern (where along the
+/// hull two runs part).
+pub fn plot(
+    stem: &std::path::Path,
+    title: &str,
+    runs: &[(String, Vec<Section>)],
+) -> anyhow::Result<()> {
+    use plot::{Chart, Series};
+    let per_m = |s: &[Section], j: usize| -> Vec<(f64, f64)> {
+        s.iter()
+            .map(|c| {
+                let w = c.x_hi - c.x_lo;
+                (0.5 * (c.x_lo + c.x_hi), (c.pressure[j] + c.friction[j]) / w)
+            })
+            .collect()
+    };
+    let from_stern = |s: &[Section], j: usize| -> Vec<(f64, f64)> {
+        let mut total = 0.0;
+        let mut pts = vec![(s.first().map_or(0.0, |c| c.x_lo), 0.0)];
+        for c in s {
+            total += c.pressure[j] + c.friction[j];
+            pts.push((c.x_hi, total));
+        }
+        pts
+    };
+    let names = ["axial", "side"];
+    let letters = ["X", "Y"];
+    let mut charts = Vec::new();
+    for j in 0..2 {
+        let mut c = Chart::new(
+            format!("{title}: {} force", names[j]),
+            "x [m]",
+            format!("{} per length [N/m]", letters[j]),
+        );
+        for (label, s) in runs {
+            c = c.with(Series::line(label.clone(), per_m(s, j)));
+        }
+        charts.push(c);
+    }
+    for j in 0..2 {
+        let mut c = Chart::new(
+            format!("{title}: {} force from the stern", names[j]),
+            "x [m]",
+            format!("Σ {} aft of x [N]", letters[j]),
+        );
+        for (label, s) in runs {
+            c = c.with(Series::line(label.clone(), from_stern(s, j)));
+        }
+        charts.push(c);
+    }
+    plot::save_panels(stem, &charts, 2, (620, 400))?;
+    Ok(())
+}

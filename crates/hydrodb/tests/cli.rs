@@ -183,6 +183,7 @@ fn tow_runs_and_resumes_bit_for_bit() {
         "history.csv",
         "results.ron",
         "summary.txt",
+        "sections.csv",
         "force_history.png",
     ] {
         assert!(whole.join(f).exists(), "{f} missing");
@@ -234,6 +235,32 @@ fn tow_runs_and_resumes_bit_for_bit() {
     let ra = strip(std::fs::read_to_string(whole.join("results.ron")).unwrap());
     let rb = strip(std::fs::read_to_string(part.join("results.ron")).unwrap());
     assert_eq!(ra, rb, "resumed results differ");
+    let sa = std::fs::read_to_string(whole.join("sections.csv")).unwrap();
+    let sb = std::fs::read_to_string(part.join("sections.csv")).unwrap();
+    assert_eq!(sa, sb, "resumed sections differ");
+
+    // The two runs' load along the hull, plotted side by side; a label count that does not
+    // match the inputs is refused.
+    let plot = |labels: &str| {
+        Command::new(bin())
+            .arg("sections")
+            .arg(&whole)
+            .arg(part.join("sections.csv"))
+            .args(["--labels", labels, "--out"])
+            .arg(dir.join("both"))
+            .output()
+            .unwrap()
+    };
+    let out = plot("whole,resumed");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.join("both.png").exists() && dir.join("both.svg").exists());
+    let out = plot("only one");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--labels"));
 }
 
 /// Every shipped tow case checks clean (grid, Re, no refusal).
