@@ -188,6 +188,13 @@ bench-mesh:
 bench-poisson:
     cargo bench -p flow --bench poisson
 
+# This machine's memory bandwidth for the roofline (docs/performance.md): needs gcc.
+triad:
+    mkdir -p target
+    gcc -O3 -march=native -fopenmp scripts/triad.c -o target/triad
+    OMP_NUM_THREADS=1 target/triad
+    OMP_NUM_THREADS=2 target/triad
+
 bench-sim6dof:
     cargo bench -p sim6dof --bench step
     cargo bench -p sim6dof --bench closed_loop
