@@ -125,6 +125,11 @@ drift-suboff-curve:
     cargo run --release -q -p hydrodb -- drift configs/tow/suboff-64.ron --beta 0,3,6,9,12,15,18 --reference -0.005948,-0.012795 --out out/tow/suboff-drift-64
     cargo run --release -q -p hydrodb -- collect out/tow/suboff-drift-64/beta_0 out/tow/suboff-drift-64/beta_3 out/tow/suboff-drift-64/beta_6 out/tow/suboff-drift-64/beta_9 out/tow/suboff-drift-64/beta_12 out/tow/suboff-drift-64/beta_15 out/tow/suboff-drift-64/beta_18 --out out/tow/suboff-drift-64 --title "SUBOFF bare hull, 64 cells/L" --reference -0.005948,-0.012795 --peer validation/openfoam/suboff/results/peer_hydrodb_axes.csv --peer-label "OpenFOAM simpleFoam SA"
 
+# The same sweep on the shipped 96 cells/L grid (~5 min on an idle 2-core machine).
+drift-suboff-curve-96:
+    cargo run --release -q -p hydrodb -- drift configs/tow/suboff.ron --beta 0,3,6,9,12,15,18 --reference -0.005948,-0.012795 --out out/tow/suboff-drift-96
+    cargo run --release -q -p hydrodb -- collect out/tow/suboff-drift-96/beta_0 out/tow/suboff-drift-96/beta_3 out/tow/suboff-drift-96/beta_6 out/tow/suboff-drift-96/beta_9 out/tow/suboff-drift-96/beta_12 out/tow/suboff-drift-96/beta_15 out/tow/suboff-drift-96/beta_18 --out out/tow/suboff-drift-96 --title "SUBOFF bare hull, 96 cells/L" --reference -0.005948,-0.012795 --peer validation/openfoam/suboff/results/peer_hydrodb_axes.csv --peer-label "OpenFOAM simpleFoam SA"
+
 # A real single-node Slurm (installs slurm-wlm and munge if needed; root, no systemd): the
 # tiny offset-sphere matrix as a job array, compared bit for bit with the local run; the
 # daemons it starts are stopped by pid at the end (docs/addmass.md "Campaigns on Slurm").

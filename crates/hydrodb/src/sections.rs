@@ -149,27 +149,29 @@ pub fn plot(
     let names = ["axial", "side"];
     let letters = ["X", "Y"];
     let mut charts = Vec::new();
-    for j in 0..2 {
-        let mut c = Chart::new(
-            format!("{title}: {} force", names[j]),
-            "x [m]",
-            format!("{} per length [N/m]", letters[j]),
-        );
-        for (label, s) in runs {
-            c = c.with(Series::line(label.clone(), per_m(s, j)));
+    // Row 1 per unit length, row 2 summed from the stern; column 1 X, column 2 Y.
+    for cumulative in [false, true] {
+        for j in 0..2 {
+            let (suffix, y_label) = if cumulative {
+                (" from the stern", format!("Σ {} aft of x [N]", letters[j]))
+            } else {
+                ("", format!("{} per length [N/m]", letters[j]))
+            };
+            let mut c = Chart::new(
+                format!("{title}: {} force{suffix}", names[j]),
+                "x [m]",
+                y_label,
+            );
+            for (label, s) in runs {
+                let pts = if cumulative {
+                    from_stern(s, j)
+                } else {
+                    per_m(s, j)
+                };
+                c = c.with(Series::line(label.clone(), pts));
+            }
+            charts.push(c);
         }
-        charts.push(c);
-    }
-    for j in 0..2 {
-        let mut c = Chart::new(
-            format!("{title}: {} force from the stern", names[j]),
-            "x [m]",
-            format!("Σ {} aft of x [N]", letters[j]),
-        );
-        for (label, s) in runs {
-            c = c.with(Series::line(label.clone(), from_stern(s, j)));
-        }
-        charts.push(c);
     }
     plot::save_panels(stem, &charts, 2, (620, 400))?;
     Ok(())
