@@ -200,6 +200,8 @@ mod tests {
             wall: (wall > 0).then(|| Profiles {
                 v: v(wall),
                 v_prev: v(wall),
+                nu_first: v(wall / 41),
+                nu_first_prev: v(wall / 41),
             }),
             nu_tilde: sa.then(|| v(len)),
             nu_t_les: les.then(|| v(len)),

@@ -98,7 +98,8 @@ pub(crate) struct State {
 /// The checkpointed arrays of a [`State`] in their file order, as shared (`&`) or mutable
 /// (`&mut`) references: one list for the writer and the reader, so that an array cannot be
 /// saved and not loaded, or the other way round. The order is format 5's (checkpoint.rs):
-/// u, R^{n−1}, p, p_0, then the wall-model profiles (t^n, t^{n−1}), then ν̃, then
+/// u, R^{n−1}, p, p_0, then the wall-model profiles (t^n, t^{n−1}; under `MixingLength`
+/// followed by the first intervals' viscosities at t^n, t^{n−1}), then ν̃, then
 /// Smagorinsky's ν_t.
 macro_rules! state_arrays {
     ($state:expr, $($r:tt)+) => {{
@@ -109,6 +110,10 @@ macro_rules! state_arrays {
         if let Some(w) = $($r)+ s.wall {
             v.push($($r)+ w.v);
             v.push($($r)+ w.v_prev);
+            if !w.nu_first.is_empty() {
+                v.push($($r)+ w.nu_first);
+                v.push($($r)+ w.nu_first_prev);
+            }
         }
         if let Some(nt) = $($r)+ s.nu_tilde {
             v.push(nt);

@@ -93,10 +93,16 @@ pub struct WallModel {
 /// The columns' state: deficit profiles v = U_e − u_rel at t^n and t^{n−1}, `NODES` per
 /// column in column order [m/s]. Part of the flow's checkpointed state (both levels: the
 /// BDF2 step reads t^{n−1}).
+///
+/// Under `MixingLength`, also the effective viscosity of each column's first interval with
+/// which the step to t^n (t^{n−1}) was taken, `nu_first` (`nu_first_prev`) [m²/s]: the wall
+/// stress is that interval's flux (see [`WallModel::stress`]). Empty for `Laminar`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Profiles {
     pub v: Vec<f64>,
     pub v_prev: Vec<f64>,
+    pub nu_first: Vec<f64>,
+    pub nu_first_prev: Vec<f64>,
 }
 
 /// No partner column at that face.
@@ -167,21 +173,27 @@ impl WallModel {
     /// The profiles at rest (zero deficit), sized for these columns: the initial state.
     pub fn initial_profiles(&self) -> Profiles {
         let n = self.columns.len() * NODES;
+        let first = match self.layer {
+            WallLayer::MixingLength => vec![self.nu; self.columns.len()],
+            WallLayer::Laminar => Vec::new(),
+        };
         Profiles {
             v: vec![0.0; n],
             v_prev: vec![0.0; n],
+            nu_first: first.clone(),
+            nu_first_prev: first,
         }
     }
 
     /// u_τ of column c from the profiles `v` (t^n): |τ_w/ρ|^{1/2} with the column's own
     /// component and, for each other component, the mean over its partner columns.
-    fn friction_velocity(&self, c: usize, v: &[f64]) -> f64 {
-        let own = self.stress_of(c, v);
+    fn friction_velocity(&self, c: usize, v: &[f64], nu_first: &[f64]) -> f64 {
+        let own = self.stress_of(c, v, nu_first);
         let mut t2 = own * own;
         for group in &self.partners[c] {
             let (mut sum, mut count) = (0.0, 0usize);
             for &p in group.iter().filter(|&&p| p != NONE) {
-                sum += self.stress_of(p as usize, v);
+                sum += self.stress_of(p as usize, v, nu_first);
                 count += 1;
             }
             if count > 0 {
@@ -193,15 +205,31 @@ impl WallModel {
     }
 
     /// τ_w/ρ of column c at t^n [m²/s²] (along the column's component, on the body).
+    ///
+    /// `Laminar`: ν ∂v/∂y at the wall, second order one-sided (Stokes' layer: the curvature
+    /// of the profile near the wall matters). `MixingLength`: the flux of the first interval,
+    /// ν₁ (v₀ − v₁)/y₁, with ν₁ the interval's exact effective viscosity (`first_interval_nu`)
+    /// of the step that gave the profile. At steady state every interval of the column carries
+    /// the same flux, so this is the layer's stress whatever y⁺ the first node has; ν ∂v/∂y
+    /// from the nodes reads low by the factor ν₁/ν once the first node leaves the viscous
+    /// sublayer (a plate at Re 10⁸ on 50 mm cells, first node at y⁺ ≈ 30: −71 %).
     pub fn stress(&self, profiles: &Profiles, c: usize) -> f64 {
-        self.stress_of(c, &profiles.v)
+        self.stress_of(c, &profiles.v, &profiles.nu_first)
     }
 
-    fn stress_of(&self, c: usize, v: &[f64]) -> f64 {
-        // Only the first three nodes: u_τ reads up to nine stresses per column and step.
+    fn stress_of(&self, c: usize, v: &[f64], nu_first: &[f64]) -> f64 {
+        // Only the first nodes: u_τ reads up to nine stresses per column and step.
         let h = self.columns[c].height;
-        let y = [self.eta[0] * h, self.eta[1] * h, self.eta[2] * h];
-        -self.nu * wall_gradient(&y, &v[c * NODES..(c + 1) * NODES])
+        let v = &v[c * NODES..(c + 1) * NODES];
+        match self.layer {
+            WallLayer::Laminar => {
+                let y = [self.eta[0] * h, self.eta[1] * h, self.eta[2] * h];
+                -self.nu * wall_gradient(&y, v)
+            }
+            WallLayer::MixingLength => {
+                nu_first[c] * (v[0] - v[1]) / ((self.eta[1] - self.eta[0]) * h)
+            }
+        }
     }
 
     /// R ← R − τ_w S/(ρV) at every column face (τ_w at t^n), and the load on the body of this
@@ -217,10 +245,10 @@ impl WallModel {
     ) -> [f64; 6] {
         let mut load = [0.0; 6];
         for (c, col) in self.columns.iter().enumerate() {
-            let tau = self.stress_of(c, &profiles.v);
+            let tau = self.stress_of(c, &profiles.v, &profiles.nu_first);
             rhs[col.comp][col.padded] -= col.area_over_volume * tau;
             let tau_old = if c_old != 0.0 {
-                self.stress_of(c, &profiles.v_prev)
+                self.stress_of(c, &profiles.v_prev, &profiles.nu_first_prev)
             } else {
                 0.0
             };
@@ -250,13 +278,15 @@ impl WallModel {
             let col = &self.columns[c];
             let u_e = u[col.comp][col.padded] - rigid_velocity(v_body, col.x_face, pivot, col.comp);
             let u_tau = match self.layer {
-                WallLayer::MixingLength => self.friction_velocity(c, &profiles.v),
+                WallLayer::MixingLength => {
+                    self.friction_velocity(c, &profiles.v, &profiles.nu_first)
+                }
                 WallLayer::Laminar => 0.0,
             };
             let h = col.height;
             let y = self.eta.map(|e| e * h);
             let range = c * NODES..(c + 1) * NODES;
-            let new = step_column(
+            let (new, nu_first) = step_column(
                 &y,
                 &profiles.v[range.clone()],
                 &profiles.v_prev[range.clone()],
@@ -268,8 +298,12 @@ impl WallModel {
                 dt_prev,
             );
             profiles.v_prev[range].copy_from_slice(&new);
+            if let Some(slot) = profiles.nu_first_prev.get_mut(c) {
+                *slot = nu_first;
+            }
         }
         std::mem::swap(&mut profiles.v, &mut profiles.v_prev);
+        std::mem::swap(&mut profiles.nu_first, &mut profiles.nu_first_prev);
     }
 }
 
@@ -311,7 +345,8 @@ fn wall_gradient(y: &[f64], v: &[f64]) -> f64 {
 
 /// One implicit step of a column: BDF2 (Euler without `dt_prev`) of ∂v/∂t = ∂_y(ν_e ∂_y v) on
 /// nodes `y`, v(0) = `u_wall`, v(y_N) = 0, ν_e = ν + ν_t with ν_t from the friction velocity
-/// `u_tau` of the wall stress at t^n (unused by the laminar layer).
+/// `u_tau` of the wall stress at t^n (unused by the laminar layer). Returns the new profile
+/// and the effective viscosity of its first interval (ν for the laminar layer).
 #[allow(clippy::too_many_arguments)]
 fn step_column(
     y: &[f64; NODES],
@@ -323,7 +358,7 @@ fn step_column(
     u_tau: f64,
     dt: f64,
     dt_prev: Option<f64>,
-) -> [f64; NODES] {
+) -> ([f64; NODES], f64) {
     let (a0, a1, a2) = match dt_prev {
         Some(dp) => {
             let w = dt / dp;
@@ -331,14 +366,16 @@ fn step_column(
         }
         None => (1.0, -1.0, 0.0),
     };
-    // Effective viscosity at the mid-points k+½, k = 0..N−1.
+    // Effective viscosity at the mid-points k+½, k = 0..N−1; the first interval's exact
+    // (first_interval_nu): from the wall ν_e rises from ν by orders of magnitude once the
+    // first node lies above the viscous sublayer, where the mid-point value is far off.
     let mut nu_mid = [nu; INTERVALS];
     if layer == WallLayer::MixingLength {
-        for (k, nm) in nu_mid.iter_mut().enumerate() {
+        for (k, nm) in nu_mid.iter_mut().enumerate().skip(1) {
             let ym = 0.5 * (y[k] + y[k + 1]);
-            let damping = 1.0 - (-ym * u_tau / (nu * A_PLUS)).exp();
-            *nm = nu + KAPPA * ym * u_tau * damping * damping;
+            *nm = mixing_length_nu(ym, nu, u_tau);
         }
+        nu_mid[0] = first_interval_nu(y[1] - y[0], nu, u_tau);
     }
     // Tridiagonal system for the interior nodes 1..N−1 (Thomas, no pivoting: diagonally
     // dominant since a0 > 0 and the off-diagonals are negative).
@@ -366,7 +403,35 @@ fn step_column(
     for k in (1..INTERVALS).rev() {
         out[k] = dp[k] - cp[k] * out[k + 1];
     }
-    out
+    (out, nu_mid[0])
+}
+
+/// ν_e = ν + κ y u_τ [1 − exp(−y⁺/A⁺)]², the mixing-length layer's effective viscosity.
+fn mixing_length_nu(y: f64, nu: f64, u_tau: f64) -> f64 {
+    let damping = 1.0 - (-y * u_tau / (nu * A_PLUS)).exp();
+    nu + KAPPA * y * u_tau * damping * damping
+}
+
+/// The effective viscosity that carries a constant stress across [0, y₁] exactly: ν₁ with
+/// ν₁/y₁ = 1/∫₀^{y₁} dy/ν_e(y) (the conductances of a constant-flux layer add in series).
+/// Quadrature: 3-point Gauss–Legendre on 20 pieces that halve towards the wall, the smallest
+/// y₁/2¹⁹ (ν_e − ν ∝ y³ there); on each piece [a, 2a] a 1/y integrand (the log layer) is
+/// integrated to 4·10⁻⁵ relative, and the damped part is smoother.
+fn first_interval_nu(y1: f64, nu: f64, u_tau: f64) -> f64 {
+    const PIECES: i32 = 20;
+    const X: [f64; 3] = [-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4];
+    const W: [f64; 3] = [5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0];
+    let mut resistance = 0.0;
+    let mut lo = 0.0;
+    for i in 0..PIECES {
+        let hi = y1 * 0.5f64.powi(PIECES - 1 - i);
+        let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        for (x, w) in X.iter().zip(W) {
+            resistance += w * half / mixing_length_nu(mid + half * x, nu, u_tau);
+        }
+        lo = hi;
+    }
+    y1 / resistance
 }
 
 #[cfg(test)]
@@ -380,6 +445,9 @@ mod tests {
         v: [f64; NODES],
         v_prev: [f64; NODES],
         dt_prev: Option<f64>,
+        /// The first interval's effective viscosity of the last mixing-length step (the wall
+        /// stress is that interval's flux, as `WallModel::stress`); None while laminar.
+        nu_first: Option<f64>,
     }
 
     impl Single {
@@ -389,12 +457,13 @@ mod tests {
                 v: [0.0; NODES],
                 v_prev: [0.0; NODES],
                 dt_prev: None,
+                nu_first: None,
             }
         }
         fn step(&mut self, u_wall: f64, nu: f64, layer: WallLayer, dt: f64) {
             // A lone column: the whole wall stress is its own.
             let u_tau = self.stress(nu).abs().sqrt();
-            let new = step_column(
+            let (new, nu_first) = step_column(
                 &self.y,
                 &self.v,
                 &self.v_prev,
@@ -408,9 +477,13 @@ mod tests {
             self.v_prev = self.v;
             self.v = new;
             self.dt_prev = Some(dt);
+            self.nu_first = (layer == WallLayer::MixingLength).then_some(nu_first);
         }
         fn stress(&self, nu: f64) -> f64 {
-            -nu * wall_gradient(&self.y, &self.v)
+            match self.nu_first {
+                Some(n1) => n1 * (self.v[0] - self.v[1]) / (self.y[1] - self.y[0]),
+                None => -nu * wall_gradient(&self.y, &self.v),
+            }
         }
     }
 
@@ -558,5 +631,44 @@ mod tests {
             model_u_plus(1000.0) - 1000f64.ln() / KAPPA
         );
         assert!(checked >= 8, "only {checked} nodes in the log region");
+    }
+
+    /// The same steady layer with the first node far above the viscous sublayer: a plate at
+    /// Re 10⁸ on 50 mm cells (U_e = 1 m/s matched 37.5 mm off the wall, ν = 10⁻⁸), y_m⁺ ≈
+    /// 10⁵, the first node at y⁺ ≈ 60. The wall stress is the first interval's flux with its
+    /// exact effective viscosity, so U_e/u_τ still matches the model's own profile at y_m⁺
+    /// (the quadrature above, independent of the column); the former ν ∂v/∂y from the nodes
+    /// read u_τ² 3–4 times low here. 1 % as above (the column's second-order error, measured
+    /// printed).
+    #[test]
+    fn mixing_length_column_holds_the_stress_above_the_sublayer() {
+        let (nu, u_e, h) = (1.0e-8, 1.0, 0.0375);
+        let mut col = Single::new(h);
+        let mut dt = 1e-4;
+        for _ in 0..600 {
+            col.step(u_e, nu, WallLayer::MixingLength, dt);
+            dt = (dt * 1.1).min(1.0);
+        }
+        let last = col.stress(nu);
+        col.step(u_e, nu, WallLayer::MixingLength, dt);
+        let tau = col.stress(nu);
+        assert!(
+            ((tau - last) / tau).abs() < 1e-9,
+            "not steady: {last} → {tau}"
+        );
+        let u_tau = tau.sqrt();
+        let (y_top, y_first) = (h * u_tau / nu, col.y[1] * u_tau / nu);
+        let (up_top, up_model) = (u_e / u_tau, model_u_plus(y_top));
+        eprintln!(
+            "first node y⁺ = {y_first:.1}, y_m⁺ = {y_top:.0}: U_e/u_τ = {up_top:.4}, model {up_model:.4}"
+        );
+        assert!(
+            y_first > 30.0,
+            "the case must put the first node above the sublayer"
+        );
+        assert!(
+            (up_top / up_model - 1.0).abs() < 0.01,
+            "{up_top} vs {up_model}"
+        );
     }
 }

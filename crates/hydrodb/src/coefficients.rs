@@ -41,10 +41,15 @@ pub struct WallReport {
     pub y_plus_min: f64,
     pub y_plus_median: f64,
     pub y_plus_max: f64,
-    /// Largest y⁺ of the column's first node off the wall (≤ 1: the sublayer is resolved).
+    /// Largest y⁺ of the column's first node off the wall (≤ 1: the sublayer is resolved; the
+    /// steady stress holds either way: the first interval carries it with its exact effective
+    /// viscosity, `flow::wallmodel`).
     pub first_node_y_plus_max: f64,
     /// Share of the columns whose first node lies above y⁺ = 1.
     pub first_node_above_1: f64,
+    /// Median matching height y_m [m] (0 in results written before it was recorded).
+    #[serde(default)]
+    pub height_median: f64,
 }
 
 /// The wall report of a finished tow.
@@ -54,6 +59,7 @@ pub fn wall_report(sim: &Simulation, nu: f64, component: usize) -> Option<WallRe
     let n = flow::wallmodel::INTERVALS as i32;
     let first = (r - 1.0) / (r.powi(n) - 1.0);
     let mut yp: Vec<f64> = Vec::new();
+    let mut heights: Vec<f64> = Vec::new();
     let mut first_max: f64 = 0.0;
     let mut above = 0usize;
     for (c, col) in wm.columns.iter().enumerate() {
@@ -63,6 +69,7 @@ pub fn wall_report(sim: &Simulation, nu: f64, component: usize) -> Option<WallRe
         let u_tau = wm.stress(profiles, c).abs().sqrt();
         let y = u_tau * col.height / nu;
         yp.push(y);
+        heights.push(col.height);
         first_max = first_max.max(first * y);
         if first * y > 1.0 {
             above += 1;
@@ -72,6 +79,7 @@ pub fn wall_report(sim: &Simulation, nu: f64, component: usize) -> Option<WallRe
         return None;
     }
     yp.sort_by(f64::total_cmp);
+    heights.sort_by(f64::total_cmp);
     Some(WallReport {
         component,
         columns: yp.len(),
@@ -80,6 +88,7 @@ pub fn wall_report(sim: &Simulation, nu: f64, component: usize) -> Option<WallRe
         y_plus_max: yp[yp.len() - 1],
         first_node_y_plus_max: first_max,
         first_node_above_1: above as f64 / yp.len() as f64,
+        height_median: heights[heights.len() / 2],
     })
 }
 
@@ -163,11 +172,15 @@ pub fn summarise(
     let h = setup.flow.grid.h;
     let mut warnings = validity_warnings(case, setup, h);
     if let Some(w) = &wall {
-        if w.first_node_above_1 > 0.01 {
+        // The column is the equilibrium layer from the wall to y_m; beyond the layer's edge
+        // the real profile leaves the log law (the wake), so a y_m above δ over-predicts u_τ
+        // (flat plate at Re 10⁸, y_m ≈ 4δ: +13 % on 50 mm cells, +8 % on 25 mm). δ from the
+        // turbulent flat plate at the end of the reference length, 0.37 L Re^(−1/5).
+        let delta = 0.37 * l * setup.reynolds.powf(-0.2);
+        if w.height_median > delta {
             warnings.push(format!(
-                "wall model: the first column node lies above y+ = 1 on {:.1} % of the columns (up to y+ = {:.2}): the viscous sublayer is under-resolved there (flow::wallmodel::GROWTH)",
-                100.0 * w.first_node_above_1,
-                w.first_node_y_plus_max
+                "wall model: the median matching height {:.4} m lies beyond the boundary layer's thickness at the end of the hull (flat plate: δ ≈ {delta:.4} m): the log law is applied outside the layer and over-predicts the friction (finer cells lower y_m)",
+                w.height_median
             ));
         }
     }
