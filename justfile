@@ -85,6 +85,7 @@ thin-bodies:
 flat-plate-sa:
     cargo run --release -q -p flow --example flat_plate_sa -- 1e6 20 3
     cargo run --release -q -p flow --example flat_plate_sa -- 1e7 20 3
+    cargo run --release -q -p flow --example flat_plate_sa -- 1e8 20 3
 
 # --- REMUS 100 (thesis chapter 4) ------------------------------------------------------
 

@@ -310,3 +310,67 @@ fn the_wall_friction_does_not_depend_on_the_direction_of_the_slip() {
         "diagonal against axial friction: {rel:+.4}"
     );
 }
+
+/// C_F of a plate towed edge-on with Spalart–Allmaras and the mixing-length wall model, 20
+/// cells per length, over the last third of 3 L of travel (as `examples/flat_plate_sa.rs`):
+/// the friction part of the drag over the two long faces.
+fn plate_friction(re: f64) -> f64 {
+    use flow::{FlowConfig, Fluid, GridSpec, Shape, Turbulence};
+    let (l, u, rho, n) = (1.0, 1.0, 1000.0, 20.0);
+    let h = l / n;
+    let t = 1.5 * h;
+    let cfg = FlowConfig {
+        grid: GridSpec {
+            h,
+            uniform_half_size: [0.5 * l + 2.0 * h, 0.5 * l + 2.0 * h, 0.5 * t + 2.0 * h],
+            far_field: 2.0 * l,
+            stretch: 1.1,
+            symmetry: [false, true, true],
+        },
+        fluid: Fluid {
+            rho,
+            nu: u * l / re,
+        },
+        body: Shape::Cuboid { size: [l, l, t] },
+        pivot: [0.0; 3],
+        turbulence: Turbulence::SpalartAllmaras,
+        wall: Wall::Model(WallLayer::MixingLength),
+    };
+    let mut sim = Simulation::new(cfg).unwrap();
+    let v = [u, 0.0, 0.0, 0.0, 0.0, 0.0];
+    sim.set_body_state([0.0; 6], v);
+    let (mut sum, mut count) = (0.0, 0.0);
+    while sim.time() < 3.0 * l / u {
+        let dt = sim.cfl_dt(0.2);
+        let info = sim.step_prescribed(dt, v).unwrap();
+        if sim.time() > 2.0 * l / u {
+            sum += -(info.force[0] - sim.pressure_force()[0]);
+            count += 1.0;
+        }
+    }
+    sum / count / (0.5 * rho * u * u * 2.0 * l * l)
+}
+
+/// The wall model's friction at Re_L = 10⁷ and 10⁸ against the ITTC-1957 line, on 50 mm
+/// cells where the column's first node lies at y⁺ ≈ 10 and 60 (above the viscous sublayer).
+/// Measured +9.0 % and +13 %. What is above ITTC is the equilibrium log law applied at a
+/// matching height beyond the layer (y_m = 38 mm against δ ≈ 15 and 9 mm): without Coles'
+/// wake (2Π/κ ≈ 2.7 in u⁺ at the edge, u⁺ ≈ 26–31 there) it over-predicts C_f by up to 20–25 %,
+/// so −10 % … +25 % is the method's band here. The former wall stress (ν ∂v/∂y from the
+/// nodes) read +39 % and −71 %.
+#[test]
+fn plate_friction_follows_the_ittc_line_above_the_sublayer() {
+    for re in [1e7, 1e8] {
+        let c_f = plate_friction(re);
+        let ittc = 0.075 / (f64::log10(re) - 2.0).powi(2);
+        let err = c_f / ittc - 1.0;
+        eprintln!(
+            "Re {re:.0e}: C_F = {c_f:.5}, ITTC {ittc:.5}, {:+.1} %",
+            100.0 * err
+        );
+        assert!(
+            (-0.10..0.25).contains(&err),
+            "Re {re:e}: C_F {c_f} vs ITTC {ittc}"
+        );
+    }
+}
