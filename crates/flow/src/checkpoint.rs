@@ -8,7 +8,11 @@
 //! cases without Spalart–Allmaras. Under Spalart–Allmaras ν_t is derived from ν̃ after the
 //! load (not saved); flag bit 2 (2026-12-24) marks Smagorinsky's ν_t of the last predictor,
 //! saved after ν̃, which `cfl_dt` reads before the next step (a format-5 file of a
-//! Smagorinsky case written before then lacks it and is refused by its flags).
+//! Smagorinsky case written before then lacks it and is refused by its flags). Under the
+//! `MixingLength` wall layer the profiles are followed by each column's first-interval
+//! viscosity at t^n and t^{n−1} (57dcf21: the wall stress is that interval's flux); a
+//! format-5 file of such a case written before then has two arrays fewer and is refused
+//! ("field count differs").
 //!
 //! Writer and reader take the flow's [`State`] as a whole: its scalars (`State::scalars`)
 //! and its arrays in one fixed order (`State::arrays`, `State::arrays_mut`, one list), so a
