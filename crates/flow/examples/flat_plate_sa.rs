@@ -12,7 +12,7 @@
 //! cost of SA into its own transport and the eddy form of the momentum diffusion).
 //! PLATE_THICKNESS_CELLS (default 1.5) sets the thickness in cells; 2 puts the faces on grid
 //! lines.
-use flow::{FlowConfig, Fluid, GridSpec, Shape, Simulation, Turbulence, Wall, WallLayer};
+use flow::{Simulation, Turbulence};
 
 fn schoenherr(re: f64) -> f64 {
     // Fixed point on 0.242/√C = log₁₀(Re C), from the ITTC value (converges in a few steps).
@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(20.0);
     let t_end: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(3.0);
     let closure = args.next().unwrap_or_default();
-    let (l, u, rho) = (1.0, 1.0, 1000.0);
+    let (l, u, rho) = (flow::plate::LENGTH, flow::plate::SPEED, flow::plate::RHO);
     let h = l / n;
     // Thickness 1.5 cells, so that its faces lie inside cells (0.75 h above the z mirror; a face
     // on a grid line is the cut-cell method's degenerate case), span one length.
@@ -38,27 +38,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .and_then(|v| v.parse().ok())
         .unwrap_or(1.5);
     let (t, b) = (thickness_cells * h, l);
-    let cfg = FlowConfig {
-        grid: GridSpec {
-            h,
-            uniform_half_size: [0.5 * l + 2.0 * h, 0.5 * b + 2.0 * h, 0.5 * t + 2.0 * h],
-            far_field: 2.0 * l,
-            stretch: 1.1,
-            symmetry: [false, true, true],
-        },
-        fluid: Fluid {
-            rho,
-            nu: u * l / re,
-        },
-        body: Shape::Cuboid { size: [l, b, t] },
-        pivot: [0.0; 3],
-        turbulence: match closure.as_str() {
-            "laminar" => Turbulence::Laminar,
-            "smagorinsky" => Turbulence::Smagorinsky { cs: 0.17 },
-            _ => Turbulence::SpalartAllmaras,
-        },
-        wall: Wall::Model(WallLayer::MixingLength),
+    let turbulence = match closure.as_str() {
+        "laminar" => Turbulence::Laminar,
+        "smagorinsky" => Turbulence::Smagorinsky { cs: 0.17 },
+        _ => Turbulence::SpalartAllmaras,
     };
+    let cfg = flow::plate::flat_plate(re, n, thickness_cells, turbulence);
     let mut sim = Simulation::new(cfg)?;
     let v = [u, 0.0, 0.0, 0.0, 0.0, 0.0];
     sim.set_body_state([0.0; 6], v);

@@ -22,6 +22,7 @@ pub mod ghost;
 pub mod grid;
 pub mod mask;
 pub mod par;
+pub mod plate;
 pub mod poisson;
 pub mod projection;
 mod simd;

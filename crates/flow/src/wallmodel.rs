@@ -487,6 +487,27 @@ mod tests {
         }
     }
 
+    /// A column of height `h` under a constant outer velocity `u_e`, driven to its steady
+    /// state in pseudo-time (Δt from 10⁻⁴ s growing by 1.1 per step to 1 s; the lagged ν_t
+    /// converges with it), `steps` steps and one more; returns it and its wall stress, which
+    /// must not change in the last step.
+    fn steady_column(h: f64, nu: f64, u_e: f64, steps: usize) -> (Single, f64) {
+        let mut col = Single::new(h);
+        let mut dt = 1e-4;
+        for _ in 0..steps {
+            col.step(u_e, nu, WallLayer::MixingLength, dt);
+            dt = (dt * 1.1).min(1.0);
+        }
+        let last = col.stress(nu);
+        col.step(u_e, nu, WallLayer::MixingLength, dt);
+        let tau = col.stress(nu);
+        assert!(
+            ((tau - last) / tau).abs() < 1e-9,
+            "not steady: {last} → {tau}"
+        );
+        (col, tau)
+    }
+
     /// Stokes' second problem: outer slip U₀ sin ωt over a wall at rest. Exact wall stress
     /// τ_w/ρ = √2 ν U₀/δ sin(ωt + π/4), δ = √(2ν/ω). Thesis sphere: ν = 1e-6, T = 0.6455 s,
     /// Δt = T/56, matching height 20 mm (a 32-cells/D face), U₀ = 0.73 m/s (1.5 × e_i ω).
@@ -579,22 +600,7 @@ mod tests {
     fn mixing_length_column_reproduces_the_log_law() {
         // Towing-like: U_e = 2 m/s matched 20 mm off the wall in water.
         let (nu, u_e, h) = (1.0e-6, 2.0, 0.02);
-        let mut col = Single::new(h);
-        // Pseudo-time to the steady state: Δt of a few diffusion times of the first cells,
-        // growing; the lagged ν_t converges with it.
-        let mut dt = 1e-4;
-        let mut last = 0.0;
-        for _ in 0..400 {
-            col.step(u_e, nu, WallLayer::MixingLength, dt);
-            dt = (dt * 1.1).min(1.0);
-            last = col.stress(nu);
-        }
-        col.step(u_e, nu, WallLayer::MixingLength, dt);
-        let tau = col.stress(nu);
-        assert!(
-            ((tau - last) / tau).abs() < 1e-9,
-            "not steady: {last} → {tau}"
-        );
+        let (col, tau) = steady_column(h, nu, u_e, 400);
         let u_tau = tau.sqrt();
         let y_top = h * u_tau / nu;
         eprintln!("log-law column: u_τ = {u_tau:.5} m/s, y_m⁺ = {y_top:.0}");
@@ -643,19 +649,7 @@ mod tests {
     #[test]
     fn mixing_length_column_holds_the_stress_above_the_sublayer() {
         let (nu, u_e, h) = (1.0e-8, 1.0, 0.0375);
-        let mut col = Single::new(h);
-        let mut dt = 1e-4;
-        for _ in 0..600 {
-            col.step(u_e, nu, WallLayer::MixingLength, dt);
-            dt = (dt * 1.1).min(1.0);
-        }
-        let last = col.stress(nu);
-        col.step(u_e, nu, WallLayer::MixingLength, dt);
-        let tau = col.stress(nu);
-        assert!(
-            ((tau - last) / tau).abs() < 1e-9,
-            "not steady: {last} → {tau}"
-        );
+        let (col, tau) = steady_column(h, nu, u_e, 600);
         let u_tau = tau.sqrt();
         let (y_top, y_first) = (h * u_tau / nu, col.y[1] * u_tau / nu);
         let (up_top, up_model) = (u_e / u_tau, model_u_plus(y_top));

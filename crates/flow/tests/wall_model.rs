@@ -315,27 +315,8 @@ fn the_wall_friction_does_not_depend_on_the_direction_of_the_slip() {
 /// cells per length, over the last third of 3 L of travel (as `examples/flat_plate_sa.rs`):
 /// the friction part of the drag over the two long faces.
 fn plate_friction(re: f64) -> f64 {
-    use flow::{FlowConfig, Fluid, GridSpec, Shape, Turbulence};
-    let (l, u, rho, n) = (1.0, 1.0, 1000.0, 20.0);
-    let h = l / n;
-    let t = 1.5 * h;
-    let cfg = FlowConfig {
-        grid: GridSpec {
-            h,
-            uniform_half_size: [0.5 * l + 2.0 * h, 0.5 * l + 2.0 * h, 0.5 * t + 2.0 * h],
-            far_field: 2.0 * l,
-            stretch: 1.1,
-            symmetry: [false, true, true],
-        },
-        fluid: Fluid {
-            rho,
-            nu: u * l / re,
-        },
-        body: Shape::Cuboid { size: [l, l, t] },
-        pivot: [0.0; 3],
-        turbulence: Turbulence::SpalartAllmaras,
-        wall: Wall::Model(WallLayer::MixingLength),
-    };
+    use flow::plate::{flat_plate, LENGTH as l, RHO as rho, SPEED as u};
+    let cfg = flat_plate(re, 20.0, 1.5, flow::Turbulence::SpalartAllmaras);
     let mut sim = Simulation::new(cfg).unwrap();
     let v = [u, 0.0, 0.0, 0.0, 0.0, 0.0];
     sim.set_body_state([0.0; 6], v);
