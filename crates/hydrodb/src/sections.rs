@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 /// The file a tow writes its sections to.
 pub const SECTIONS_FILE: &str = "sections.csv";
 
-/// One slice x ∈ [x_lo, x_hi) of the hull (body axes, origin at the moment point).
+/// One slice x ∈ [x_lo, x_hi) of the hull (body axes, in the coordinates the body is defined in).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Section {
     pub x_lo: f64,
