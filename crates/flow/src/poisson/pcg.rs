@@ -309,15 +309,27 @@ impl Poisson {
                 Stop::Energy(tol) => alpha * rz <= tol * tol * p_rhs.abs(),
             };
         }
+        self.finish(p, it, rel, converged)
+    }
+
+    /// The end of a solve after `it` iterations at relative residual `rel`: the mean taken
+    /// out of p in the all-Neumann case, the statistics, an error where it did not converge.
+    fn finish(
+        &mut self,
+        p: &mut [f64],
+        it: usize,
+        rel: f64,
+        converged: bool,
+    ) -> Result<SolveStats, PoissonError> {
         if self.singular {
+            let (plane, par) = (self.plane(), self.par());
             remove_mean(&self.mg.levels[0], p, plane, par, &mut self.partials);
         }
-        let stats = SolveStats {
-            iterations: it,
-            rel_residual: rel,
-        };
         if converged {
-            Ok(stats)
+            Ok(SolveStats {
+                iterations: it,
+                rel_residual: rel,
+            })
         } else {
             Err(PoissonError {
                 iterations: it,
@@ -497,21 +509,7 @@ impl Poisson {
                 Stop::Energy(tol) => alpha * rz <= tol * tol * p_rhs.abs(),
             };
         }
-        if self.singular {
-            remove_mean(&self.mg.levels[0], p, plane, par, &mut self.partials);
-        }
-        let stats = SolveStats {
-            iterations: it,
-            rel_residual: rel,
-        };
-        if converged {
-            Ok(stats)
-        } else {
-            Err(PoissonError {
-                iterations: it,
-                rel_residual: rel,
-            })
-        }
+        self.finish(p, it, rel, converged)
     }
 }
 

@@ -118,6 +118,23 @@ fn far_field_widths(n_core: usize, ratio: f64, far: f64) -> Vec<f64> {
 
 /// The three study cases at n³ cells. Uniform: [0,1]³. Stretched: core [0,1] with n/2 cells,
 /// then n/2 cells growing by 1.1. Sphere: radius 0.5 at the origin on the stretched grid.
+/// The finest multigrid level of grid `g` with apertures `beta`, and the grid's smallest
+/// cell width (the coarsening limits of `Multigrid::new` are multiples of it).
+fn finest_level(g: &PoissonGrid, beta: &[Vec<f64>; 3]) -> (super::level::Level, f64) {
+    let fine = super::level::Level::finest(
+        g.n,
+        g.widths.clone(),
+        g.boundary,
+        [&beta[0], &beta[1], &beta[2]],
+    );
+    let h_min = g
+        .widths
+        .iter()
+        .flatten()
+        .fold(f64::INFINITY, |a, b| a.min(*b));
+    (fine, h_min)
+}
+
 fn case(kind: Case, n: usize) -> (PoissonGrid, [Vec<f64>; 3]) {
     let g = match kind {
         Case::Uniform => octant_grid(vec![1.0 / n as f64; n]),
@@ -485,7 +502,6 @@ fn poisson_apply_matches_the_face_by_face_operator() {
 /// operator in f32 and f64 with its plane sums. nx = 22 leaves a tail after the 8-lane
 /// blocks; the sphere gives irregular rows.
 fn poisson_avx2_kernels_match_the_baseline_bit_for_bit() {
-    use super::level::Level;
     use super::smoother::{apply_plane_isa, half_sweep_isa};
     use super::transfer::{prolong_add_isa, residual_restrict_isa};
     use crate::simd::Isa;
@@ -494,17 +510,7 @@ fn poisson_avx2_kernels_match_the_baseline_bit_for_bit() {
         return;
     }
     let (g, beta) = case(Case::StretchedSphere, 22);
-    let fine = Level::finest(
-        g.n,
-        g.widths.clone(),
-        g.boundary,
-        [&beta[0], &beta[1], &beta[2]],
-    );
-    let h_min = g
-        .widths
-        .iter()
-        .flatten()
-        .fold(f64::INFINITY, |a, b| a.min(*b));
+    let (fine, h_min) = finest_level(&g, &beta);
     let (coarse, map) = fine.coarsen(2.5 * h_min).expect("the level coarsens");
     let cells = fine.cells();
     let rhs = random_rhs(2 * cells);
@@ -705,7 +711,8 @@ fn poisson_fused_cg_matches_the_unfused_solve_bit_for_bit() {
 /// here only to check the run-wise kernels of transfer.rs bit for bit.
 mod scatter_transfers {
     use super::super::level::{Coarsening, Level, ROW};
-    use super::super::smoother::{irr_ijk, offdiag_cell, offdiag_row, row_ctx, volume};
+    use super::super::smoother::row_ctx;
+    use super::super::transfer::residual_segment;
     use crate::simd::Isa;
 
     #[inline(always)]
@@ -736,27 +743,7 @@ mod scatter_transfers {
                 while i0 < nx {
                     let len = ROW.min(nx - i0);
                     let s = &mut s[..len];
-                    // SAFETY: x is a whole level vector (asserted by the caller).
-                    unsafe { offdiag_row(t, nx, &r, x.as_ptr(), i0, s) };
-                    let xx = &x[r.c0 + i0..r.c0 + i0 + len];
-                    let bb = &b[r.c0 + i0..r.c0 + i0 + len];
-                    let (w, dx) = (&t.width[0][i0..i0 + len], &t.diag[0][i0..i0 + len]);
-                    for i in 0..len {
-                        s[i] = bb[i] - w[i] * r.vyz * ((dx[i] + r.dyz) * xx[i] - s[i]);
-                    }
-                    while q < q_end && irr.cell[q] < r.c0 + i0 + len {
-                        let c = irr.cell[q];
-                        let row = &irr.row32[q];
-                        let ijk = irr_ijk(irr, q, k);
-                        // SAFETY: as above.
-                        let o = unsafe { offdiag_cell(n, row, x.as_ptr(), c, ijk) };
-                        s[c - r.c0 - i0] = if row[6] > 0.0 {
-                            b[c] - volume(t, ijk) * (row[6] * x[c] - o)
-                        } else {
-                            0.0
-                        };
-                        q += 1;
-                    }
+                    residual_segment(fine, &r, x, b, k, i0, &mut q, q_end, s);
                     let px = &pa[0][i0..i0 + len];
                     for i in 0..len {
                         out[row_c + px[i]] += s[i];
@@ -864,7 +851,6 @@ mod scatter_transfers {
 /// row (nx = 1100 > ROW) whose pairs start at odd cells, so that a pair straddles the old
 /// segment end at 512, with closed and partly open faces near it.
 fn poisson_run_transfers_match_the_cell_by_cell_scatter_bit_for_bit() {
-    use super::level::Level;
     use super::transfer::{prolong_add_isa, residual_restrict_isa};
     use crate::simd::Isa;
 
@@ -907,17 +893,7 @@ fn poisson_run_transfers_match_the_cell_by_cell_scatter_bit_for_bit() {
     let mut mixed = 0;
     let mut odd_pairs = 0;
     for (g, beta) in [(g1, beta1), (g2, beta2)] {
-        let mut fine = Level::finest(
-            g.n,
-            g.widths.clone(),
-            g.boundary,
-            [&beta[0], &beta[1], &beta[2]],
-        );
-        let h_min = g
-            .widths
-            .iter()
-            .flatten()
-            .fold(f64::INFINITY, |a, b| a.min(*b));
+        let (mut fine, h_min) = finest_level(&g, &beta);
         // The widths limits of Multigrid::new: 1.25·2^(l+1)·h_min.
         let mut max_width = 2.5 * h_min;
         while let Some((coarse, map)) = fine.coarsen(max_width) {

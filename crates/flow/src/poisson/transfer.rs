@@ -2,7 +2,7 @@
 //! the fine cells of each coarse cell), and the piecewise-constant prolongation.
 
 use super::level::{Coarsening, Level, Run, ROW};
-use super::smoother::{irr_ijk, offdiag_cell, offdiag_row, row_ctx, volume};
+use super::smoother::{irr_ijk, offdiag_cell, offdiag_row, row_ctx, volume, RowCtx};
 use crate::simd::{isa_kernels, Isa};
 use rayon::prelude::*;
 
@@ -105,30 +105,8 @@ fn residual_restrict_plane(
                 if end < nx && st[0][pa[0][end]] != end {
                     end -= 1;
                 }
-                let len = end - i0;
-                let s = &mut s[..len];
-                // SAFETY: x is a whole level vector (asserted by the caller's lengths).
-                unsafe { offdiag_row(t, nx, &r, x.as_ptr(), i0, s) };
-                let xx = &x[r.c0 + i0..r.c0 + i0 + len];
-                let bb = &b[r.c0 + i0..r.c0 + i0 + len];
-                let (w, dx) = (&t.width[0][i0..i0 + len], &t.diag[0][i0..i0 + len]);
-                for i in 0..len {
-                    s[i] = bb[i] - w[i] * r.vyz * ((dx[i] + r.dyz) * xx[i] - s[i]);
-                }
-                // Irregular cells of this segment.
-                while q < q_end && irr.cell[q] < r.c0 + i0 + len {
-                    let c = irr.cell[q];
-                    let row = &irr.row32[q];
-                    // SAFETY: as above.
-                    let ijk = irr_ijk(irr, q, k);
-                    let o = unsafe { offdiag_cell(n, row, x.as_ptr(), c, ijk) };
-                    s[c - r.c0 - i0] = if row[6] > 0.0 {
-                        b[c] - volume(t, ijk) * (row[6] * x[c] - o)
-                    } else {
-                        0.0
-                    };
-                    q += 1;
-                }
+                let s = &mut s[..end - i0];
+                residual_segment(fine, &r, x, b, k, i0, &mut q, q_end, s);
                 // The coarse cells of this segment (`end` is a coarse cell's first).
                 let cc = [pa[0][i0], if end < nx { pa[0][end] } else { nc[0] }];
                 if first {
@@ -139,6 +117,49 @@ fn residual_restrict_plane(
                 i0 = end;
             }
         }
+    }
+}
+
+/// The fine residual b − V(diag x − Σ off x_nb) of the x-row segment i0..i0 + s.len() of
+/// row `r` (plane k) into `s`; `q` walks the plane's irregular cells (up to `q_end`) in
+/// cell order across the row's segments. `x`, `b` are whole level vectors (the callers
+/// assert their lengths).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn residual_segment(
+    fine: &Level,
+    r: &RowCtx<f32>,
+    x: &[f32],
+    b: &[f32],
+    k: usize,
+    i0: usize,
+    q: &mut usize,
+    q_end: usize,
+    s: &mut [f32],
+) {
+    let (n, t, irr) = (fine.n, &fine.t32, &fine.irr);
+    let len = s.len();
+    // SAFETY: x is a whole level vector.
+    unsafe { offdiag_row(t, n[0], r, x.as_ptr(), i0, s) };
+    let xx = &x[r.c0 + i0..r.c0 + i0 + len];
+    let bb = &b[r.c0 + i0..r.c0 + i0 + len];
+    let (w, dx) = (&t.width[0][i0..i0 + len], &t.diag[0][i0..i0 + len]);
+    for i in 0..len {
+        s[i] = bb[i] - w[i] * r.vyz * ((dx[i] + r.dyz) * xx[i] - s[i]);
+    }
+    // Irregular cells of this segment.
+    while *q < q_end && irr.cell[*q] < r.c0 + i0 + len {
+        let c = irr.cell[*q];
+        let row = &irr.row32[*q];
+        let ijk = irr_ijk(irr, *q, k);
+        // SAFETY: as above.
+        let o = unsafe { offdiag_cell(n, row, x.as_ptr(), c, ijk) };
+        s[c - r.c0 - i0] = if row[6] > 0.0 {
+            b[c] - volume(t, ijk) * (row[6] * x[c] - o)
+        } else {
+            0.0
+        };
+        *q += 1;
     }
 }
 
