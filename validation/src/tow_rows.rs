@@ -51,6 +51,7 @@ pub fn suboff_resistance(configs: &Path, out: &Path, tolerance: f64) -> anyhow::
     let (case, setup): (TowCase, _) =
         TowCase::load(&path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     let opts = TowRun {
+        write_field: false,
         out_dir: out.join("tow-suboff"),
         resume: false,
         restart: true,

@@ -750,9 +750,11 @@ impl Simulation {
         Ok(sim)
     }
 
-    /// Write u, p and β as a VTK rectilinear grid.
+    /// Write u, p, β and, where the case has one, the eddy viscosity ν_t as a VTK rectilinear
+    /// grid (vtk.rs).
     pub fn write_vtk(&self, path: &std::path::Path) -> Result<(), FlowError> {
-        crate::vtk::write(&self.setup, &self.state, path)
+        let eddy = flow::eddy_viscosity(&self.state.nu_t_les, &self.work.nu_t);
+        crate::vtk::write(&self.setup, &self.state, eddy, path)
     }
 
     /// The state, for the checkpoint writer.

@@ -21,15 +21,21 @@ struct Snapshot {
     velocity: Vec<f64>,
     pressure: Vec<f64>,
     beta: Vec<f64>,
+    /// The eddy viscosity at the cells, where the case has one.
+    nu_t: Option<Vec<f64>>,
 }
 
-fn snapshot(setup: &Setup, state: &State) -> Snapshot {
+fn snapshot(setup: &Setup, state: &State, eddy: Option<&[f64]>) -> Snapshot {
     let g = &setup.grid;
     let s = g.stride;
     let (u, beta) = (&state.u, &setup.mask.beta);
     let mut velocity = Vec::with_capacity(3 * g.cells());
     let mut beta_cells = Vec::with_capacity(g.cells());
+    let mut nu_t = eddy.map(|_| Vec::with_capacity(g.cells()));
     for (_, idx) in g.cell_points() {
+        if let (Some(out), Some(nt)) = (&mut nu_t, eddy) {
+            out.push(nt[idx]);
+        }
         let mut b = 0.0;
         for d in 0..3 {
             velocity.push(0.5 * (u[d][idx] + u[d][idx + s[d]]));
@@ -44,15 +50,22 @@ fn snapshot(setup: &Setup, state: &State) -> Snapshot {
         // Stored in the Poisson layout (cells x fastest, no ghosts): the snapshot's order.
         pressure: state.p.clone(),
         beta: beta_cells,
+        nu_t,
     }
 }
 
 /// Write the flow to `path` (the extension picks the format: `.vtr` XML, `.vtk` legacy),
-/// atomically (temporary file, then rename).
-pub(crate) fn write(setup: &Setup, state: &State, path: &Path) -> Result<(), FlowError> {
+/// atomically (temporary file, then rename). `eddy`: ν_t at the cells (padded), written as
+/// `nu_t` where given.
+pub(crate) fn write(
+    setup: &Setup,
+    state: &State,
+    eddy: Option<&[f64]>,
+    path: &Path,
+) -> Result<(), FlowError> {
     let bytes = match path.extension().and_then(|e| e.to_str()) {
-        Some("vtr") => xml(&snapshot(setup, state)),
-        Some("vtk") => legacy(&snapshot(setup, state)),
+        Some("vtr") => xml(&snapshot(setup, state, eddy)),
+        Some("vtk") => legacy(&snapshot(setup, state, eddy)),
         _ => {
             return Err(FlowError::Io(std::io::Error::new(
                 std::io::ErrorKind::InvalidInput,
@@ -91,7 +104,11 @@ fn legacy(s: &Snapshot) -> Vec<u8> {
     }
     let _ = write!(out, "CELL_DATA {cells}\nVECTORS u double\n");
     be(&mut out, &s.velocity);
-    for (name, v) in [("p", &s.pressure), ("beta", &s.beta)] {
+    let eddy = s.nu_t.iter().map(|v| ("nu_t", v));
+    for (name, v) in [("p", &s.pressure), ("beta", &s.beta)]
+        .into_iter()
+        .chain(eddy)
+    {
         let _ = write!(out, "SCALARS {name} double 1\nLOOKUP_TABLE default\n");
         be(&mut out, v);
     }
@@ -142,6 +159,9 @@ fn xml(s: &Snapshot) -> Vec<u8> {
     data_array(&mut out, "u", 3, &s.velocity);
     data_array(&mut out, "p", 1, &s.pressure);
     data_array(&mut out, "beta", 1, &s.beta);
+    if let Some(v) = &s.nu_t {
+        data_array(&mut out, "nu_t", 1, v);
+    }
     out.push_str("</CellData>\n<Coordinates>\n");
     for (d, name) in ["x", "y", "z"].iter().enumerate() {
         data_array(&mut out, name, 1, &s.edges[d]);

@@ -202,6 +202,51 @@ fn xml_vtr_reads_back() {
     same("u", &vtr_array(&xml, "u"), &u);
     same("p", &vtr_array(&xml, "p"), &p);
     same("beta", &vtr_array(&xml, "beta"), &beta);
+    assert!(
+        !xml.contains("Name=\"nu_t\""),
+        "a laminar case has no eddy viscosity"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A case with an eddy viscosity writes it as `nu_t`, cell by cell in the snapshot's order,
+/// in both formats (the legacy one after p and β).
+#[test]
+fn eddy_viscosity_is_written_where_the_case_has_one() {
+    let mut cfg = common::sphere(6.0, 1e-6, Wall::Model(flow::WallLayer::MixingLength));
+    cfg.turbulence = flow::Turbulence::SpalartAllmaras;
+    let mut sim = Simulation::new(cfg).unwrap();
+    sim.set_body_state([0.0; 6], [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    for _ in 0..3 {
+        sim.step_prescribed(1e-3, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+            .unwrap();
+    }
+    let g = sim.grid();
+    let nt = sim.eddy_viscosity();
+    let want: Vec<f64> = g.cell_points().map(|(_, idx)| nt[idx]).collect();
+    assert!(
+        want.iter().any(|v| *v > 0.0),
+        "the run has an eddy viscosity"
+    );
+    let dir = std::env::temp_dir().join(format!("flow-vtk-nut-{}", std::process::id()));
+    let path = dir.join("snap.vtr");
+    sim.write_vtk(&path).unwrap();
+    let xml = std::fs::read_to_string(&path).unwrap();
+    same("nu_t", &vtr_array(&xml, "nu_t"), &want);
+    let path = dir.join("snap.vtk");
+    sim.write_vtk(&path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let at = bytes
+        .windows(b"SCALARS nu_t double 1\nLOOKUP_TABLE default\n".len())
+        .position(|w| w == b"SCALARS nu_t double 1\nLOOKUP_TABLE default\n")
+        .expect("legacy nu_t block");
+    let mut r = Legacy {
+        bytes: &bytes,
+        pos: at,
+    };
+    r.header();
+    r.header();
+    same("nu_t (legacy)", &r.doubles_be(g.cells()), &want);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

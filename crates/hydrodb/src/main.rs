@@ -45,6 +45,10 @@ struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Also write the final flow field (velocity, pressure, face aperture β at the cells) to
+    /// field.vtr in the output folder, for ParaView (about 50 bytes per cell).
+    #[arg(long)]
+    field: bool,
 }
 
 #[derive(Subcommand)]
@@ -378,6 +382,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 resume: false,
                 restart,
                 progress: !run.quiet,
+                write_field: run.field,
                 checkpoint_every_lengths: run.checkpoint_every,
                 interrupt: interrupt_flag(),
                 interrupt_after: None,
@@ -422,6 +427,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 resume,
                 restart,
                 progress: !run.quiet,
+                write_field: run.field,
                 checkpoint_every_lengths: run.checkpoint_every,
                 interrupt: interrupt_flag(),
                 interrupt_after,

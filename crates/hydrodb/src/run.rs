@@ -17,6 +17,8 @@ pub const CHECKPOINT_FILE: &str = "flow.ckp";
 /// The run's own part of the checkpoint (the case it belongs to, the history length).
 pub const RUN_STATE_FILE: &str = "run.ron";
 pub const RESULTS_FILE: &str = "results.ron";
+/// The final flow field of a run with `write_field` (VTK XML rectilinear grid).
+pub const FIELD_FILE: &str = "field.vtr";
 
 /// One step of the history.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,6 +45,8 @@ pub struct TowRun {
     pub progress: bool,
     /// Checkpoint every this many body lengths of travel.
     pub checkpoint_every_lengths: f64,
+    /// Write the final flow field to [`FIELD_FILE`].
+    pub write_field: bool,
     pub interrupt: Option<Arc<AtomicBool>>,
     /// Behave as if interrupted once this many steps are done (tests of the resume path).
     pub interrupt_after: Option<u64>,
@@ -473,6 +477,9 @@ pub fn run_tow(case: &TowCase, setup: &TowSetup, opts: &TowRun) -> anyhow::Resul
             crate::sections::to_csv(&crate::sections::sectional_loads(&sim, case.fluid.rho))
                 .as_bytes(),
         )?;
+        if opts.write_field {
+            sim.write_vtk(&work.join(FIELD_FILE))?;
+        }
         for f in [CHECKPOINT_FILE, RUN_STATE_FILE, STATUS_FILE] {
             let _ = std::fs::remove_file(work.join(f));
         }

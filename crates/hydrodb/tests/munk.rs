@@ -28,6 +28,7 @@ fn inviscid_spheroid_at_drift_feels_the_munk_moment() {
     std::fs::write(&path, CASE).unwrap();
     let (case, setup) = TowCase::load(&path).unwrap();
     let opts = TowRun {
+        write_field: false,
         out_dir: dir.join("out"),
         resume: false,
         restart: false,
