@@ -159,6 +159,13 @@ grid-mass case="configs/sphere-small.ron":
 peer-suboff:
     for b in 0 6 12; do validation/openfoam/suboff/run_case.sh $b 1 600 || exit 1; done
 
+# The afterbody's layer against the peer's (docs/towing.md "the stern, profile by profile"):
+# the shipped 6° tow with its final field, then speed, Cp and nu_t along lines normal to the
+# hull against the peer's samples (validation/openfoam/suboff/results/profiles_beta6.csv).
+suboff-profiles:
+    cargo run --release -q -p hydrodb -- tow configs/tow/suboff.ron --beta 6 --field --quiet --out out/tow/suboff-b6-field
+    python3 validation/openfoam/suboff/profiles.py compare out/tow/suboff-b6-field/field.vtr validation/openfoam/suboff/results/profiles_beta6.csv
+
 # --- fuzzing -------------------------------------------------------------------------
 
 # Coverage-guided fuzzing (libFuzzer via cargo-fuzz) of every input parser for `seconds`
