@@ -162,6 +162,7 @@ pub fn remus_stl(out: &Path, cells: f64, tol: f64) -> anyhow::Result<MatrixRow> 
                 far_field: 4.0,
                 stretch: 1.1,
                 symmetry: [false; 3],
+                refine: Vec::new(),
             },
             fluid: flow::Fluid {
                 rho: 1000.0,

@@ -118,6 +118,10 @@ pub struct GridCase {
     /// Mirror planes x=0 / y=0 / z=0 through the pivot (keep the + half).
     #[serde(default)]
     pub symmetry: [bool; 3],
+    /// Boxes of finer cells, e.g. `[(lo: (-2.45, -0.3, -0.3), hi: (-1.5, 0.3, 0.3), h: 0.01)]`
+    /// (`flow::GridSpec::refine`: each refines its slabs through the whole grid).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub refine: Vec<flow::Refinement>,
 }
 
 fn default_stretch() -> f64 {
@@ -353,6 +357,7 @@ impl Case {
             far_field: g.far_field,
             stretch: g.stretch,
             symmetry: g.symmetry,
+            refine: g.refine.clone(),
         };
         grid_rules.validate()?;
         // Amplitude of the body surface's motion relative to the fluid far away: the vorticity

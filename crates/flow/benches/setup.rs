@@ -21,6 +21,7 @@ fn case(body: Shape, length: f64, half: [f64; 3], cpl: f64, far: f64) -> (Shape,
         far_field: far,
         stretch: 1.08,
         symmetry: [false, true, true],
+        refine: Vec::new(),
     };
     (body, Grid::from_spec(&spec, [0.0; 3]).expect("grid"))
 }
@@ -34,6 +35,7 @@ fn bench(c: &mut Criterion) {
             far_field: 4.0,
             stretch: 1.1,
             symmetry: [false; 3],
+            refine: Vec::new(),
         };
         (
             Shape::remus100(true),

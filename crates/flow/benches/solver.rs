@@ -21,6 +21,7 @@ fn config(cells_per_d: f64) -> FlowConfig {
             far_field: 20.0 * r,
             stretch: 1.1,
             symmetry: [false, true, true],
+            refine: Vec::new(),
         },
         fluid: Fluid {
             rho: 1000.0,

@@ -32,6 +32,7 @@ fn cube(h: f64, side: f64) -> FlowConfig {
             far_field: 10.0 * side,
             stretch: 1.1,
             symmetry: [false, true, true],
+            refine: Vec::new(),
         },
         fluid: Fluid { rho: RHO, nu: 0.0 },
         body: Shape::Cuboid { size: [side; 3] },

@@ -125,6 +125,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             far_field: 1.5 * length,
             stretch: 1.1,
             symmetry: [false; 3],
+            refine: Vec::new(),
         };
         let grid = flow::grid::Grid::from_spec(&spec, pivot)?;
         for no_slip in [false, true] {

@@ -31,6 +31,7 @@ fn config(body: Shape, cells_per_length: f64) -> FlowConfig {
             far_field: 4.0,
             stretch: 1.1,
             symmetry: [false; 3],
+            refine: Vec::new(),
         },
         fluid: Fluid {
             rho: 1000.0,

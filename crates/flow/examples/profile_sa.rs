@@ -35,6 +35,7 @@ fn main() {
             far_field: 20.0 * r,
             stretch: 1.1,
             symmetry: [false, true, true],
+            refine: Vec::new(),
         },
         // Re = U D/ν = 10⁵ (U = 1, D = 1).
         fluid: Fluid {

@@ -26,6 +26,7 @@ fn main() {
             far_field: 20.0 * r,
             stretch: 1.1,
             symmetry: [false, true, true],
+            refine: Vec::new(),
         },
         fluid: Fluid {
             rho: 1000.0,

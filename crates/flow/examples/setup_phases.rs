@@ -122,6 +122,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             far_field: c.far_field,
             stretch: c.stretch,
             symmetry: c.symmetry,
+            refine: Vec::new(),
         },
         fluid: Fluid {
             rho: 1000.0,

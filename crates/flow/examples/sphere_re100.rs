@@ -19,6 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             far_field: 10.0 * d,
             stretch: 1.1,
             symmetry: [false, true, true],
+            refine: Vec::new(),
         },
         fluid: Fluid {
             rho,

@@ -209,6 +209,7 @@ fn config(case: Case, cells_per_r: f64, domain: Domain) -> FlowConfig {
             far_field: domain.far_over_r * RADIUS,
             stretch: domain.stretch,
             symmetry,
+            refine: Vec::new(),
         },
         fluid: Fluid { rho: RHO, nu: 0.0 },
         body,

@@ -211,6 +211,7 @@ mod tests {
                 far_field: 2.0,
                 stretch: 1.1,
                 symmetry: [false; 3],
+                refine: Vec::new(),
             },
             fluid: Fluid {
                 rho: 1000.0,

@@ -64,6 +64,16 @@ impl Grid {
                     ),
                 ));
             }
+            if !spec.refine.is_empty() {
+                let lo = if spec.symmetry[d] {
+                    side[d][0] = Side::Symmetry;
+                    pivot[d]
+                } else {
+                    pivot[d] - spec.far_field
+                };
+                edges[d] = graded_edges(spec, d, pivot[d], box_edge, lo);
+                continue;
+            }
             // Half-line from the pivot outwards: uniform cells, then geometric growth.
             let mut half = vec![0.0];
             for m in 1..=n_uniform {
@@ -403,6 +413,59 @@ impl Iterator for Points {
 
 impl ExactSizeIterator for Points {}
 
+/// Edges along axis `d` of a grid with refinement boxes (`GridSpec::refine`), from `lo` (the
+/// pivot under a mirror plane, else the far field below it) to the far field above it.
+///
+/// The width wanted at x is the smallest of the constraints, each a cone that grows by
+/// (stretch − 1) per unit distance, the rate of a geometric growth by `stretch` per cell:
+/// h over the uniform box, each box's h over its interval. The edges are marched outwards
+/// from the pivot, each cell no wider than the smallest wanted width over it, so that no cell
+/// is wider than a constraint anywhere inside it and neighbours differ by about `stretch` at
+/// most.
+fn graded_edges(spec: &GridSpec, d: usize, pivot: f64, box_edge: f64, lo: f64) -> Vec<f64> {
+    let slope = spec.stretch - 1.0;
+    // The smallest wanted width over [p, q]: each cone's value at the gap between [p, q]
+    // and its interval [a, b] (exact, so that no interval narrower than a cell is missed).
+    let cone = |p: f64, q: f64, a: f64, b: f64, h: f64| h + slope * (a - q).max(p - b).max(0.0);
+    let wanted = |p: f64, q: f64| {
+        let (p, q) = (p.min(q), p.max(q));
+        spec.refine
+            .iter()
+            .map(|r| cone(p, q, r.lo[d], r.hi[d], r.h))
+            .fold(
+                cone(p, q, pivot - box_edge, pivot + box_edge, spec.h),
+                f64::min,
+            )
+    };
+    let march = |dir: f64, end: f64| {
+        let mut xs = vec![pivot];
+        let mut x = pivot;
+        while (end - x) * dir > 1e-12 * spec.far_field {
+            // Narrow the cell until it is no wider than what is wanted anywhere over it (the
+            // wanted width over a cell falls as the cell grows, so this stops at once or after
+            // a few narrowings).
+            let mut w = wanted(x, x);
+            for _ in 0..100 {
+                let over = wanted(x, x + dir * w);
+                if over >= w * (1.0 - 1e-12) {
+                    break;
+                }
+                w = over;
+            }
+            x += dir * w;
+            xs.push(x);
+        }
+        xs
+    };
+    let mut e: Vec<f64> = if lo < pivot {
+        march(-1.0, lo).into_iter().rev().collect()
+    } else {
+        vec![pivot]
+    };
+    e.extend(march(1.0, pivot + spec.far_field).into_iter().skip(1));
+    e
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -414,6 +477,7 @@ mod tests {
             far_field: 3.0,
             stretch: 1.1,
             symmetry: [false, true, true],
+            refine: Vec::new(),
         }
     }
 
@@ -430,6 +494,89 @@ mod tests {
         assert!((w[mid] - 0.1).abs() < 1e-12);
         assert!((w[mid + 6] / w[mid + 5] - 1.1).abs() < 1e-12);
         assert_eq!(g.side[1][0], Side::Symmetry);
+    }
+
+    /// A refinement box: every cell that overlaps the box's interval on an axis is at most the
+    /// box's h wide along it, every cell overlapping the uniform box at most h, and the widths
+    /// change between neighbours by the stretch ratio (1.1) at most, either way, up to the 1 % of
+    /// marching a width that varies along the cell: each cell is the wanted width over itself,
+    /// whose cones have the slope s = stretch − 1 (measured: 1.1023 and 1/1.1 on the SUBOFF
+    /// stern box's x axis). At the pivot, where the two marches meet, the cell below may be
+    /// the one above times 1 − s (here 1/1.111).
+    #[test]
+    fn refined_grid_keeps_every_box_fine_and_grades_by_stretch() {
+        let mut spec = spec();
+        spec.refine = vec![crate::Refinement {
+            lo: [-0.45, 0.0, 0.05],
+            hi: [-0.2, 0.13, 0.2],
+            h: 0.013,
+        }];
+        let pivot = [0.01, 0.0, 0.0];
+        let g = Grid::from_spec(&spec, pivot).unwrap();
+        let b = g.bounds();
+        assert!(b[0][0] <= pivot[0] - 3.0 && b[0][1] >= pivot[0] + 3.0);
+        assert_eq!(b[1][0], 0.0, "the mirror plane stays an edge");
+        assert_eq!(g.side[1][0], Side::Symmetry);
+        let r = &spec.refine[0];
+        for d in 0..3 {
+            let e = &g.edge[d][PAD..=PAD + g.n[d]];
+            assert!(e.contains(&pivot[d]), "the pivot is an edge along {d}");
+            let mut in_box = 0;
+            for c in 0..g.n[d] {
+                let (a, z) = (e[c], e[c + 1]);
+                let w = z - a;
+                if z > r.lo[d] && a < r.hi[d] {
+                    assert!(
+                        w <= r.h * (1.0 + 1e-9),
+                        "axis {d}, cell {c}: {w} in the box"
+                    );
+                    in_box += 1;
+                }
+                let half = (spec.uniform_half_size[d] / spec.h - 1e-9).ceil() * spec.h;
+                if z > pivot[d] - half && a < pivot[d] + half {
+                    assert!(
+                        w <= spec.h * (1.0 + 1e-9),
+                        "axis {d}, cell {c}: {w} in the uniform box"
+                    );
+                }
+                if c > 0 {
+                    let ratio = w / (e[c] - e[c - 1]);
+                    assert!(
+                        ratio <= 1.01 / 0.9 && ratio >= 0.9 / 1.01,
+                        "axis {d}, cell {c}: width ratio {ratio}"
+                    );
+                }
+            }
+            assert!(
+                in_box as f64 >= (r.hi[d] - r.lo[d]) / r.h - 1e-9,
+                "axis {d}: {in_box}"
+            );
+        }
+        // The same spec without the box is the plain grid, and a box cannot coarsen it.
+        let plain = Grid::from_spec(&super::tests::spec(), pivot).unwrap();
+        for d in 0..3 {
+            assert!(g.n[d] >= plain.n[d], "axis {d}");
+        }
+    }
+
+    #[test]
+    fn bad_refinement_is_refused_by_field() {
+        let mut s = spec();
+        s.refine = vec![crate::Refinement {
+            lo: [0.0; 3],
+            hi: [0.1; 3],
+            h: 0.1,
+        }];
+        let e = Grid::from_spec(&s, [0.0; 3]).unwrap_err();
+        assert_eq!(e.field, "grid.refine[0].h", "{e}");
+        s.refine[0].h = 0.05;
+        s.refine[0].hi[2] = 0.0;
+        let e = Grid::from_spec(&s, [0.0; 3]).unwrap_err();
+        assert_eq!(e.field, "grid.refine[0].hi[2]", "{e}");
+        s.refine[0].hi[2] = 0.1;
+        s.refine[0].lo[1] = f64::NAN;
+        let e = Grid::from_spec(&s, [0.0; 3]).unwrap_err();
+        assert_eq!(e.field, "grid.refine[0].lo[1]", "{e}");
     }
 
     /// The point iterators visit what the triple loops they replace visit, in the same order.

@@ -55,6 +55,23 @@ pub struct GridSpec {
     pub stretch: f64,
     /// Mirror plane x=0 / y=0 / z=0 through the pivot: keep the + half.
     pub symmetry: [bool; 3],
+    /// Boxes of finer cells (empty: none). The grid stays a tensor product of three 1-D
+    /// spacings: along each axis the cells are at most a box's `h` wide over the box's
+    /// interval on that axis, so a box refines the slabs through it across the whole grid
+    /// (the cells are finer than the box along an axis only where another box's slab crosses).
+    /// Away from an interval the width grows back by about `stretch` per cell at most.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub refine: Vec<Refinement>,
+}
+
+/// A box of finer cells of a [`GridSpec`] (body-frame coordinates, like the pivot) [m].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Refinement {
+    pub lo: [f64; 3],
+    pub hi: [f64; 3],
+    /// Largest cell width over the box's intervals [m] (0 < h < the grid's h).
+    pub h: f64,
 }
 
 /// The fluid.
@@ -117,7 +134,28 @@ impl GridSpec {
         for (d, l) in self.uniform_half_size.iter().enumerate() {
             casefile::require_positive(&format!("grid.uniform_half_size[{d}]"), *l)?;
         }
-        casefile::require_positive("grid.far_field", self.far_field)
+        casefile::require_positive("grid.far_field", self.far_field)?;
+        for (i, r) in self.refine.iter().enumerate() {
+            let field = |f: &str| format!("grid.refine[{i}].{f}");
+            casefile::require_positive(&field("h"), r.h)?;
+            if r.h >= self.h {
+                return Err(casefile::FieldError::new(
+                    field("h"),
+                    format!("must be finer than grid.h = {}, got {}", self.h, r.h),
+                ));
+            }
+            for d in 0..3 {
+                casefile::require_finite(&field(&format!("lo[{d}]")), r.lo[d])?;
+                casefile::require_finite(&field(&format!("hi[{d}]")), r.hi[d])?;
+                if r.hi[d] <= r.lo[d] {
+                    return Err(casefile::FieldError::new(
+                        field(&format!("hi[{d}]")),
+                        format!("must exceed lo[{d}] = {}, got {}", r.lo[d], r.hi[d]),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 }
 

@@ -835,6 +835,7 @@ mod tests {
                 far_field: 1.2 * length,
                 stretch: 1.1,
                 symmetry: [false; 3],
+                refine: Vec::new(),
             };
             let grid = Grid::from_spec(&spec, pivot).unwrap();
             for no_slip in [false, true] {

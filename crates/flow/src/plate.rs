@@ -30,6 +30,7 @@ pub fn flat_plate(
             far_field: 2.0 * l,
             stretch: 1.1,
             symmetry: [false, true, true],
+            refine: Vec::new(),
         },
         fluid: Fluid {
             rho: RHO,

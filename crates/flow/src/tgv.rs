@@ -33,6 +33,7 @@ pub fn tgv(n: usize, nu: f64, turbulence: Turbulence) -> Simulation {
             far_field: 2.0 * PI,
             stretch: 1.1,
             symmetry: [true; 3],
+            refine: Vec::new(),
         },
         fluid: Fluid { rho: 1.0, nu },
         body: Shape::Sphere { radius: 0.0 },

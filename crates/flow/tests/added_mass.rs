@@ -38,6 +38,31 @@ fn accelerating_sphere_added_mass_converges() {
     );
 }
 
+/// A refinement box (`GridSpec::refine`) over the rear half of the 8-cells/D sphere at
+/// 16 cells/D: the cut cells and the Poisson operator on the graded, anisotropic cells (the
+/// box's y and z intervals span the quarter sphere, so its front half has cells of 1/8 D along
+/// x and 1/16 D across) keep the added mass consistent, and the finer half takes the error
+/// below the base grid's (−2.1 % at 8 cells/D, −0.69 % at 16; measured here −1.13 %).
+#[test]
+fn refined_half_sphere_improves_on_its_base_grid() {
+    let m_ref = common::sphere_added_mass();
+    let base = common::sphere(8.0, 0.0, Wall::FreeSlip);
+    let mut refined = base.clone();
+    refined.grid.refine = vec![flow::Refinement {
+        lo: [-0.6, 0.0, 0.0],
+        hi: [0.0, 0.6, 0.6],
+        h: base.grid.h / 2.0,
+    }];
+    let err8 = accelerate(base, 0, 0.01) / m_ref - 1.0;
+    let err = accelerate(refined, 0, 0.01) / m_ref - 1.0;
+    assert!(
+        err.abs() < err8.abs() && err.abs() < 0.015,
+        "C_m error {:.3} % refined, {:.3} % on the base grid",
+        100.0 * err,
+        100.0 * err8
+    );
+}
+
 #[test]
 fn discrete_added_mass_matches_the_force_of_an_accelerating_step() {
     // The unit-velocity pressure field (used by the free-body coupling) and a prescribed
@@ -65,6 +90,7 @@ fn ellipsoid(cells_per_d: f64, lateral: bool) -> FlowConfig {
             } else {
                 [false, true, true]
             },
+            refine: Vec::new(),
         },
         fluid: Fluid {
             rho: common::RHO,
@@ -111,6 +137,7 @@ fn cube_added_mass() {
             far_field: 20.0 * side,
             stretch: 1.1,
             symmetry: [false, true, true],
+            refine: Vec::new(),
         },
         fluid: Fluid {
             rho: common::RHO,

@@ -288,6 +288,7 @@ impl TowCase {
             far_field: g.far_field,
             stretch: g.stretch,
             symmetry: sym,
+            refine: g.refine.clone(),
         };
         spec.validate()?;
         for d in 0..3 {

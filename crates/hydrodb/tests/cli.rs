@@ -96,6 +96,16 @@ fn bad_input_is_refused_by_field() {
         ("max_lengths: 0.4", "max_lengths: 0.1", "stop.max_lengths"),
         ("far_field: 2.0", "far_field: 0.5", "grid.far_field"),
         (
+            "far_field: 2.0",
+            "far_field: 2.0, refine: [(lo: (0.0, 0.0, 0.0), hi: (0.1, 0.1, 0.1), h: 0.05)]",
+            "grid.refine[0].h",
+        ),
+        (
+            "far_field: 2.0",
+            "far_field: 2.0, refine: [(lo: (0.0, 0.0, 0.0), hi: (0.1, -0.1, 0.1), h: 0.01)]",
+            "grid.refine[0].hi[1]",
+        ),
+        (
             "CellsPerLength(20.0)",
             "CellsPerLength(5.0)",
             "grid.resolution",
@@ -217,12 +227,19 @@ fn tow_runs_and_resumes_bit_for_bit() {
         rows, 14,
         "header and 13 steps streamed before the interrupt"
     );
-    let out = tow(&dir, &case, &part, &["--resume"]);
+    let out = tow(&dir, &case, &part, &["--resume", "--field"]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // --field adds the final field (and only then).
+    assert!(
+        !whole.join("field.vtr").exists(),
+        "field.vtr without --field"
+    );
+    let field = std::fs::read_to_string(part.join("field.vtr")).unwrap();
+    assert!(field.contains("Name=\"u\"") && field.contains("Name=\"p\""));
     let a = std::fs::read_to_string(whole.join("history.csv")).unwrap();
     let b = std::fs::read_to_string(part.join("history.csv")).unwrap();
     assert_eq!(a, b, "resumed history differs");

@@ -187,6 +187,7 @@ pub fn matrix_case() -> MatrixCase {
             far_field: 4.0,
             stretch: 1.1,
             symmetry: [false; 3],
+            refine: Vec::new(),
         },
         // Translations at T/52 (surge's convective CFL at its peak speed breaks 0.25 there:
         // the matrix case doubles its step to T/104). Rotations: the grid turns with the body,

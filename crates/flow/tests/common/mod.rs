@@ -17,6 +17,7 @@ pub fn sphere(cells_per_d: f64, nu: f64, wall: Wall) -> FlowConfig {
             far_field: 20.0 * r,
             stretch: 1.1,
             symmetry: [false, true, true],
+            refine: Vec::new(),
         },
         fluid: Fluid { rho: RHO, nu },
         body: Shape::Sphere { radius: r },
