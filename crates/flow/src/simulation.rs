@@ -295,62 +295,18 @@ impl Simulation {
         } else {
             f64::INFINITY
         };
-        conv.min(self.diffusion_dt())
-    }
-
-    /// The diffusion limits of [`Simulation::cfl_dt`], cell by cell: at each cell its smallest
-    /// width w and the largest viscosity of the cell and its six neighbours (the faces' means
-    /// cannot exceed it), w²/(12 (ν + ν_t)) for the momentum and
-    /// `SpalartAllmaras::diffusion_dt`'s bound for ν̃; the smallest over the cells. Cell by cell,
-    /// not the largest viscosity with the smallest width: the two lie apart (ν_t peaks in the
-    /// wake, on stretched cells, where refinement boxes put the small cells at the hull), and
-    /// the global pairing held a refined SUBOFF tow far below its convective step.
-    /// On a laminar case (ν_t = 0) it is h_min²/(12ν), the global form's value to the bit.
-    fn diffusion_dt(&self) -> f64 {
-        let g = &self.setup.grid;
-        let nu = self.setup.nu;
-        let eddy = self.eddy_viscosity();
-        let sa = self.setup.sa.as_ref().zip(self.state.nu_tilde.as_deref());
-        if nu <= 0.0 && eddy.is_empty() {
-            return f64::INFINITY;
-        }
-        let s = g.stride;
-        let local_max = |a: &[f64], c: usize| {
-            let mut m = a[c];
-            for d in 0..3 {
-                m = m.max(a[c - s[d]]).max(a[c + s[d]]);
-            }
-            m
+        let nu_max = self.setup.nu + self.eddy_viscosity().iter().cloned().fold(0.0, f64::max);
+        let h = self.setup.grid.h_min();
+        let visc = if nu_max > 0.0 {
+            h * h / (12.0 * nu_max)
+        } else {
+            f64::INFINITY
         };
-        let mut partials = vec![(0.0, 0); g.dim[2]];
-        // The largest −Δt over the cells: max_planes finds maxima, and −Δt keeps Δt's bits.
-        let (neg_dt, _) = crate::par::max_planes(&mut partials, PAD..PAD + g.n[2], |kp| {
-            let mut best = (f64::NEG_INFINITY, 0);
-            for (p, c) in g.cell_points_in_plane(kp) {
-                let w = (0..3)
-                    .map(|d| g.width[d][p[d]])
-                    .fold(f64::INFINITY, f64::min);
-                let nu_c = nu
-                    + if eddy.is_empty() {
-                        0.0
-                    } else {
-                        local_max(eddy, c)
-                    };
-                let mut dt = if nu_c > 0.0 {
-                    w * w / (12.0 * nu_c)
-                } else {
-                    f64::INFINITY
-                };
-                if let Some((sa, nt)) = sa {
-                    dt = dt.min(sa.diffusion_dt_at(local_max(nt, c), w));
-                }
-                if -dt > best.0 {
-                    best = (-dt, c);
-                }
-            }
-            best
-        });
-        -neg_dt
+        let sa = match (&self.setup.sa, &self.state.nu_tilde) {
+            (Some(sa), Some(nt)) => sa.diffusion_dt(nt, h),
+            _ => f64::INFINITY,
+        };
+        conv.min(visc).min(sa)
     }
 
     /// Largest |u − w|/Δx over the faces, with the padded index×3+component where it is.

@@ -264,14 +264,8 @@ impl SpalartAllmaras {
     /// flow's per-face Courant number ≤ 0.25 leaves over three directions, 0.25, so
     /// Δt ≤ 0.25 Δx²/(6K), K = (ν + ν̃_max)/σ.
     pub fn diffusion_dt(&self, nu_tilde: &[f64], h_min: f64) -> f64 {
-        self.diffusion_dt_at(Self::max_nu_tilde(nu_tilde), h_min)
-    }
-
-    /// [`SpalartAllmaras::diffusion_dt`] for one ν̃ (the largest a cell's faces see) and one
-    /// width (the cell's smallest).
-    pub fn diffusion_dt_at(&self, nu_tilde: f64, h: f64) -> f64 {
-        let k = (self.nu + nu_tilde) / SIGMA;
-        0.25 * h * h / (6.0 * k)
+        let k = (self.nu + Self::max_nu_tilde(nu_tilde)) / SIGMA;
+        0.25 * h_min * h_min / (6.0 * k)
     }
 
     /// ν_t = ν̃ f_v1(ν̃/ν) over the whole padded array (ghosts included: ν̃'s are filled).
