@@ -45,8 +45,9 @@ struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// Also write the final flow field (velocity, pressure, face aperture β at the cells) to
-    /// field.vtr in the output folder, for ParaView (about 50 bytes per cell).
+    /// Also write the final flow field (velocity, pressure, face aperture β and, where the
+    /// case has one, the eddy viscosity at the cells) to field.vtr in the output folder, for
+    /// ParaView (about 50 bytes per cell).
     #[arg(long)]
     field: bool,
 }
