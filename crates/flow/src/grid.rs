@@ -542,7 +542,7 @@ mod tests {
                 if c > 0 {
                     let ratio = w / (e[c] - e[c - 1]);
                     assert!(
-                        ratio <= 1.01 / 0.9 && ratio >= 0.9 / 1.01,
+                        (0.9 / 1.01..=1.01 / 0.9).contains(&ratio),
                         "axis {d}, cell {c}: width ratio {ratio}"
                     );
                 }
