@@ -178,6 +178,8 @@ pub struct Setup {
     pub half_extent: [f64; 3],
     /// The flow solver's grid, resolved from the case's rules.
     pub grid: GridSpec,
+    /// The grid's centre (the case's pivot) [m].
+    pub pivot: [f64; 3],
 }
 
 /// Half-extents of the body's bounding box about the body origin [m].
@@ -487,6 +489,7 @@ impl Case {
                 uniform_half_size: uniform,
                 ..grid_rules
             },
+            pivot: self.pivot,
         })
     }
 }

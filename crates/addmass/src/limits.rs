@@ -93,16 +93,25 @@ pub fn cells_along(h: f64, uniform_half: f64, far_field: f64, stretch: f64, mirr
     }
 }
 
-/// The estimate of a grid (steps 0).
-pub fn estimate_grid(g: &GridSpec) -> Estimate {
-    let cells_per_axis: [f64; 3] = std::array::from_fn(|d| {
-        cells_along(
+/// The estimate of a grid centred on `pivot` (steps 0). With refinement boxes the cells per
+/// axis are counted from flow's own 1-D edges (`Grid::edges`: a few kB, no grid arrays);
+/// without, from the closed form above. A spec that flow would refuse counts as the plain
+/// grid here; `Simulation::new` refuses it by field.
+pub fn estimate_grid(g: &GridSpec, pivot: [f64; 3]) -> Estimate {
+    let refined = if g.refine.is_empty() {
+        None
+    } else {
+        flow::grid::Grid::edges(g, pivot).ok()
+    };
+    let cells_per_axis: [f64; 3] = std::array::from_fn(|d| match &refined {
+        Some((edges, _)) => (edges[d].len() - 1) as f64,
+        None => cells_along(
             g.h,
             g.uniform_half_size[d],
             g.far_field,
             g.stretch,
             g.symmetry[d],
-        )
+        ),
     });
     let cells = cells_per_axis.iter().product::<f64>();
     // flow pads each direction by 2 ghost layers a side and one face.
@@ -119,7 +128,7 @@ pub fn estimate_grid(g: &GridSpec) -> Estimate {
 
 /// The estimate of a whole run.
 pub fn estimate(setup: &Setup) -> Estimate {
-    let mut e = estimate_grid(&setup.grid);
+    let mut e = estimate_grid(&setup.grid, setup.pivot);
     e.steps = setup.steps;
     e.rows = setup.steps.saturating_add(1);
     e.memory_bytes += e.rows as f64 * BYTES_PER_ROW;
@@ -224,5 +233,33 @@ impl Limits {
             self.max_cell_steps = w;
         }
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The estimate is the grid's own count, without boxes (closed form) and with them (the
+    /// refined SUBOFF stern box of docs/towing.md: 2 323 368 cells).
+    #[test]
+    fn grid_estimate_counts_the_refined_grid() {
+        let mut g = GridSpec {
+            h: 4.356 / 96.0,
+            uniform_half_size: [2.8, 0.69, 0.69],
+            far_field: 12.0,
+            stretch: 1.1,
+            symmetry: [false, false, true],
+            refine: Vec::new(),
+        };
+        let actual = |g: &GridSpec| flow::grid::Grid::from_spec(g, [0.0; 3]).unwrap().cells();
+        assert_eq!(estimate_grid(&g, [0.0; 3]).cells, actual(&g) as f64);
+        g.refine = vec![flow::Refinement {
+            lo: [-2.45, -0.3, -0.3],
+            hi: [-1.45, 0.3, 0.3],
+            h: 0.015,
+        }];
+        assert_eq!(estimate_grid(&g, [0.0; 3]).cells, actual(&g) as f64);
+        assert_eq!(actual(&g), 2_323_368);
     }
 }

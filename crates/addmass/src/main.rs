@@ -624,7 +624,7 @@ fn real_main(cli: Cli) -> anyhow::Result<()> {
                 let mut c2 = c.clone();
                 c2.grid.resolution = addmass::case::Resolution::CellsPerLength(n);
                 let setup = c2.resolve().map_err(|e| e.in_file(&case))?;
-                limits::check_memory(&limits::estimate_grid(&setup.grid), &limits)?;
+                limits::check_memory(&limits::estimate_grid(&setup.grid, setup.pivot), &limits)?;
                 let t0 = std::time::Instant::now();
                 let (m, cells) = addmass::cfd::grid_added_mass(&c2, &setup)?;
                 let err = reference

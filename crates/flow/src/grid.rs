@@ -49,6 +49,16 @@ pub struct Grid {
 impl Grid {
     /// Grid from the case's [`GridSpec`], centred on `pivot`.
     pub fn from_spec(spec: &GridSpec, pivot: [f64; 3]) -> Result<Self, FieldError> {
+        let (edges, side) = Self::edges(spec, pivot)?;
+        Ok(Self::from_edges(edges, side))
+    }
+
+    /// The cell edges along each axis and the boundary kinds of [`Grid::from_spec`], without
+    /// the grid's arrays: what a size estimate needs (a few kB even for a large grid).
+    pub fn edges(
+        spec: &GridSpec,
+        pivot: [f64; 3],
+    ) -> Result<([Vec<f64>; 3], [[Side; 2]; 3]), FieldError> {
         spec.validate()?;
         let mut edges: [Vec<f64>; 3] = Default::default();
         let mut side = [[Side::FarField; 2]; 3];
@@ -65,6 +75,21 @@ impl Grid {
                 ));
             }
             if !spec.refine.is_empty() {
+                // The march below allocates an edge per cell: refuse a box that would make
+                // an axis longer than any grid that fits in memory, before it starts.
+                for (i, r) in spec.refine.iter().enumerate() {
+                    let cells = (r.hi[d] - r.lo[d]).min(2.0 * spec.far_field) / r.h;
+                    if cells > MAX_REFINED_CELLS_PER_AXIS {
+                        return Err(FieldError::new(
+                            format!("grid.refine[{i}].h"),
+                            format!(
+                                "{} m over {} m of axis {d} is {cells:.3e} cells along it; at most {MAX_REFINED_CELLS_PER_AXIS:.0e}",
+                                r.h,
+                                r.hi[d] - r.lo[d]
+                            ),
+                        ));
+                    }
+                }
                 let lo = if spec.symmetry[d] {
                     side[d][0] = Side::Symmetry;
                     pivot[d]
@@ -95,7 +120,7 @@ impl Grid {
             };
             edges[d] = e;
         }
-        Ok(Self::from_edges(edges, side))
+        Ok((edges, side))
     }
 
     /// Grid from explicit edge coordinates (`n + 1` per direction) and boundary kinds.
@@ -413,6 +438,11 @@ impl Iterator for Points {
 
 impl ExactSizeIterator for Points {}
 
+/// Most cells one refinement box may put along one axis. The edge march allocates an edge per
+/// cell, and this keeps that below a megabyte per axis for any input; whether the whole grid
+/// fits in memory is checked later, by the case's estimate and by `Mask::new`.
+const MAX_REFINED_CELLS_PER_AXIS: f64 = 1e5;
+
 /// Edges along axis `d` of a grid with refinement boxes (`GridSpec::refine`), from `lo` (the
 /// pivot under a mirror plane, else the far field below it) to the far field above it.
 ///
@@ -577,6 +607,11 @@ mod tests {
         s.refine[0].lo[1] = f64::NAN;
         let e = Grid::from_spec(&s, [0.0; 3]).unwrap_err();
         assert_eq!(e.field, "grid.refine[0].lo[1]", "{e}");
+        // A box that would make an axis absurdly long is refused before the march allocates.
+        s.refine[0].lo[1] = 0.0;
+        s.refine[0].h = 1e-9;
+        let e = Grid::from_spec(&s, [0.0; 3]).unwrap_err();
+        assert_eq!(e.field, "grid.refine[0].h", "{e}");
     }
 
     /// The point iterators visit what the triple loops they replace visit, in the same order.

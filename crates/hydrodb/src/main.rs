@@ -251,7 +251,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Check { case, beta, alpha } => {
             let (case, setup) = load(&case, alpha, beta)?;
             let g = &setup.flow.grid;
-            let e = addmass::limits::estimate_grid(g);
+            let e = addmass::limits::estimate_grid(g, setup.flow.pivot);
             println!(
                 "{}: V = {} m/s, α = {}°, β = {}°, Re = {:.4e} on L = {} m",
                 case.name(),
@@ -406,7 +406,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         } => {
             run.check()?;
             let (case, setup) = load(&case, alpha, beta)?;
-            let e = addmass::limits::estimate_grid(&setup.flow.grid);
+            let e = addmass::limits::estimate_grid(&setup.flow.grid, setup.flow.pivot);
             let limit = addmass::limits::MEMORY_FRACTION
                 * addmass::limits::physical_memory().unwrap_or(16.0 * 1024f64.powi(3));
             if e.memory_bytes > limit {

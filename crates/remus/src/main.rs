@@ -647,7 +647,7 @@ fn main() -> anyhow::Result<()> {
                 // Refuse what the memory cannot hold before flow allocates anything.
                 let limits = addmass::limits::Limits::default().with(max_memory_gib, None, None);
                 addmass::limits::check_memory(
-                    &addmass::limits::estimate_grid(&setup.grid),
+                    &addmass::limits::estimate_grid(&setup.grid, setup.pivot),
                     &limits,
                 )
                 .map_err(|e| anyhow::anyhow!("{} {cpl} cells/L: {e}", modes::mode_name(m)))?;
