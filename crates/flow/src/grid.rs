@@ -46,6 +46,9 @@ pub struct Grid {
     pub side: [[Side; 2]; 3],
 }
 
+/// Cell edges along each axis and the boundary kind at each end ([`Grid::edges`]).
+pub type Edges = ([Vec<f64>; 3], [[Side; 2]; 3]);
+
 impl Grid {
     /// Grid from the case's [`GridSpec`], centred on `pivot`.
     pub fn from_spec(spec: &GridSpec, pivot: [f64; 3]) -> Result<Self, FieldError> {
@@ -55,10 +58,7 @@ impl Grid {
 
     /// The cell edges along each axis and the boundary kinds of [`Grid::from_spec`], without
     /// the grid's arrays: what a size estimate needs (a few kB even for a large grid).
-    pub fn edges(
-        spec: &GridSpec,
-        pivot: [f64; 3],
-    ) -> Result<([Vec<f64>; 3], [[Side; 2]; 3]), FieldError> {
+    pub fn edges(spec: &GridSpec, pivot: [f64; 3]) -> Result<Edges, FieldError> {
         spec.validate()?;
         let mut edges: [Vec<f64>; 3] = Default::default();
         let mut side = [[Side::FarField; 2]; 3];
