@@ -75,28 +75,13 @@ impl Grid {
                 ));
             }
             if !spec.refine.is_empty() {
-                // The march below allocates an edge per cell: refuse a box that would make
-                // an axis longer than any grid that fits in memory, before it starts.
-                for (i, r) in spec.refine.iter().enumerate() {
-                    let cells = (r.hi[d] - r.lo[d]).min(2.0 * spec.far_field) / r.h;
-                    if cells > MAX_REFINED_CELLS_PER_AXIS {
-                        return Err(FieldError::new(
-                            format!("grid.refine[{i}].h"),
-                            format!(
-                                "{} m over {} m of axis {d} is {cells:.3e} cells along it; at most {MAX_REFINED_CELLS_PER_AXIS:.0e}",
-                                r.h,
-                                r.hi[d] - r.lo[d]
-                            ),
-                        ));
-                    }
-                }
                 let lo = if spec.symmetry[d] {
                     side[d][0] = Side::Symmetry;
                     pivot[d]
                 } else {
                     pivot[d] - spec.far_field
                 };
-                edges[d] = graded_edges(spec, d, pivot[d], box_edge, lo);
+                edges[d] = graded_edges(spec, d, pivot[d], box_edge, lo)?;
                 continue;
             }
             // Half-line from the pivot outwards: uniform cells, then geometric growth.
@@ -438,10 +423,11 @@ impl Iterator for Points {
 
 impl ExactSizeIterator for Points {}
 
-/// Most cells one refinement box may put along one axis. The edge march allocates an edge per
-/// cell, and this keeps that below a megabyte per axis for any input; whether the whole grid
-/// fits in memory is checked later, by the case's estimate and by `Mask::new`.
-const MAX_REFINED_CELLS_PER_AXIS: f64 = 1e5;
+/// Most cells a graded grid may have along one axis. The march allocates an edge per cell, and
+/// this keeps that below a megabyte per axis whatever the input (no grid 10⁵ cells long on an
+/// axis fits in memory); whether the whole grid fits is checked later, by the case's estimate
+/// and by `Mask::new`.
+const MAX_GRADED_CELLS_PER_AXIS: usize = 100_000;
 
 /// Edges along axis `d` of a grid with refinement boxes (`GridSpec::refine`), from `lo` (the
 /// pivot under a mirror plane, else the far field below it) to the far field above it.
@@ -451,8 +437,14 @@ const MAX_REFINED_CELLS_PER_AXIS: f64 = 1e5;
 /// h over the uniform box, each box's h over its interval. The edges are marched outwards
 /// from the pivot, each cell no wider than the smallest wanted width over it, so that no cell
 /// is wider than a constraint anywhere inside it and neighbours differ by about `stretch` at
-/// most.
-fn graded_edges(spec: &GridSpec, d: usize, pivot: f64, box_edge: f64, lo: f64) -> Vec<f64> {
+/// most. A march that passes [`MAX_GRADED_CELLS_PER_AXIS`] stops and names the finest box.
+fn graded_edges(
+    spec: &GridSpec,
+    d: usize,
+    pivot: f64,
+    box_edge: f64,
+    lo: f64,
+) -> Result<Vec<f64>, FieldError> {
     let slope = spec.stretch - 1.0;
     // The smallest wanted width over [p, q]: each cone's value at the gap between [p, q]
     // and its interval [a, b] (exact, so that no interval narrower than a cell is missed).
@@ -467,10 +459,28 @@ fn graded_edges(spec: &GridSpec, d: usize, pivot: f64, box_edge: f64, lo: f64) -
                 f64::min,
             )
     };
+    let too_many = || {
+        let (i, finest) = spec
+            .refine
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.h.total_cmp(&b.1.h))
+            .map_or((0, spec.h), |(i, r)| (i, r.h));
+        FieldError::new(
+            format!("grid.refine[{i}].h"),
+            format!(
+                "the grid would have more than {MAX_GRADED_CELLS_PER_AXIS} cells along axis {d} (finest box h = {finest} m, grid.h = {} m)",
+                spec.h
+            ),
+        )
+    };
     let march = |dir: f64, end: f64| {
         let mut xs = vec![pivot];
         let mut x = pivot;
         while (end - x) * dir > 1e-12 * spec.far_field {
+            if xs.len() > MAX_GRADED_CELLS_PER_AXIS {
+                return Err(too_many());
+            }
             // Narrow the cell until it is no wider than what is wanted anywhere over it (the
             // wanted width over a cell falls as the cell grows, so this stops at once or after
             // a few narrowings).
@@ -485,15 +495,18 @@ fn graded_edges(spec: &GridSpec, d: usize, pivot: f64, box_edge: f64, lo: f64) -
             x += dir * w;
             xs.push(x);
         }
-        xs
+        Ok(xs)
     };
     let mut e: Vec<f64> = if lo < pivot {
-        march(-1.0, lo).into_iter().rev().collect()
+        march(-1.0, lo)?.into_iter().rev().collect()
     } else {
         vec![pivot]
     };
-    e.extend(march(1.0, pivot + spec.far_field).into_iter().skip(1));
-    e
+    e.extend(march(1.0, pivot + spec.far_field)?.into_iter().skip(1));
+    if e.len() > MAX_GRADED_CELLS_PER_AXIS + 1 {
+        return Err(too_many());
+    }
+    Ok(e)
 }
 
 #[cfg(test)]
