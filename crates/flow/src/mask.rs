@@ -529,6 +529,53 @@ impl Mask {
             &self.wall_crossings
         }
     }
+
+    /// The cut cells that are long across the wall: whose width along the surface normal
+    /// exceeds `max_aspect` times their shortest side, and the worst of them. The normal is
+    /// the cell's area-weighted one, g_{c,0..3} (the flux of e_j through the body surface in
+    /// c is ∫ n_j dA), and the width along it Σ_d |n_d| w_d. A graded grid
+    /// ([`crate::GridSpec::refine`]) makes such cells where a box's slab crosses the body
+    /// outside the box with the surface facing the long side (a nose, a tail): the sliver
+    /// cells among them are weakly tied to their neighbours in the pressure equation, and their
+    /// pressure alternates from step to step (docs/towing.md, "A refined stern"). Cells long
+    /// along the wall (a parallel middle body in the same slab) are not counted.
+    pub fn elongated_cut_cells(&self, grid: &Grid, max_aspect: f64) -> ElongatedCutCells {
+        let mut out = ElongatedCutCells::default();
+        for bc in &self.body_cells {
+            let c = bc.padded;
+            let p = [
+                c % grid.stride[1],
+                (c % grid.stride[2]) / grid.stride[1],
+                c / grid.stride[2],
+            ];
+            let w = [0, 1, 2].map(|d| grid.width[d][p[d]]);
+            let area = (bc.g[0] * bc.g[0] + bc.g[1] * bc.g[1] + bc.g[2] * bc.g[2]).sqrt();
+            if area == 0.0 {
+                continue;
+            }
+            let across: f64 = (0..3).map(|d| bc.g[d].abs() / area * w[d]).sum();
+            let aspect = across / w.iter().fold(f64::INFINITY, |m, x| m.min(*x));
+            if aspect > max_aspect {
+                out.count += 1;
+                if aspect > out.worst_aspect {
+                    out.worst_aspect = aspect;
+                    out.worst_centre = [0, 1, 2].map(|d| grid.centre[d][p[d]]);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// What [`Mask::elongated_cut_cells`] found.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ElongatedCutCells {
+    /// Cut cells long across the wall beyond the aspect ratio asked for.
+    pub count: usize,
+    /// The largest ratio among them (0 if none), width along the normal over the shortest
+    /// side, and that cell's centre [m].
+    pub worst_aspect: f64,
+    pub worst_centre: [f64; 3],
 }
 
 /// Wall links from every wet fluid node to its inner neighbours (module doc): inner is a dry

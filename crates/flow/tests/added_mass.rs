@@ -63,6 +63,42 @@ fn refined_half_sphere_improves_on_its_base_grid() {
     );
 }
 
+/// The diagnostic of cut cells long across the wall (`Mask::elongated_cut_cells`): none on a
+/// uniform grid (cubic cells are at most √3 times as wide along any normal as their side);
+/// with a box of cells a third as wide (1/24 D) over the rear half, the front half's cut cells
+/// are 1/24 D across and, graded back from the box's face at x = 0 by the stretch ratio, up to
+/// 1/8 D along x: those near the front pole, where the normal is nearly x, are counted (the
+/// worst measured 2.46 times as wide along its normal as across), the rear half's (inside the
+/// box, cubic) are not.
+#[test]
+fn cut_cells_long_across_the_wall_are_found_where_a_box_slab_meets_the_body() {
+    let base = common::sphere(8.0, 0.0, Wall::FreeSlip);
+    let uniform = Simulation::new(base.clone()).unwrap();
+    let none = uniform.mask().elongated_cut_cells(uniform.grid(), 2.0);
+    assert_eq!(none.count, 0, "{none:?}");
+    assert!(
+        uniform
+            .mask()
+            .elongated_cut_cells(uniform.grid(), 1.0)
+            .count
+            > 0
+    );
+    let mut refined = base.clone();
+    refined.grid.refine = vec![flow::Refinement {
+        lo: [-0.6, 0.0, 0.0],
+        hi: [0.0, 0.6, 0.6],
+        h: base.grid.h / 3.0,
+    }];
+    let sim = Simulation::new(refined).unwrap();
+    let e = sim.mask().elongated_cut_cells(sim.grid(), 2.0);
+    assert!(e.count > 0, "{e:?}");
+    assert!(e.worst_aspect <= 3.0 * 3f64.sqrt(), "{e:?}");
+    assert!(
+        e.worst_centre[0] > 0.3,
+        "the worst cell lies at the front pole: {e:?}"
+    );
+}
+
 #[test]
 fn discrete_added_mass_matches_the_force_of_an_accelerating_step() {
     // The unit-velocity pressure field (used by the free-body coupling) and a prescribed

@@ -171,6 +171,7 @@ pub fn summarise(
     };
     let h = setup.flow.grid.h;
     let mut warnings = validity_warnings(case, setup, h);
+    warnings.extend(grid_warnings(sim));
     if let Some(w) = &wall {
         // The column is the equilibrium layer from the wall to y_m; beyond the layer's edge
         // the real profile leaves the log law (the wake), so a y_m above δ over-predicts u_τ
@@ -224,6 +225,29 @@ pub fn summarise(
         warnings,
         wall_time_s,
     }
+}
+
+/// Ratio of a cut cell's width along the wall normal to its shortest side above which it is
+/// reported as long across the wall ([`flow::mask::Mask::elongated_cut_cells`]). Measured on SUBOFF at 6°
+/// (docs/towing.md, "A refined stern"): with a 1.5 cm stern box alone, the nose's cut cells
+/// are 3:1 (4.5 cm along the axis) and the side force alternates step to step by ±24 %; with
+/// a second box making them cubic it alternates by ±0.3 %, as on the uniform grids.
+pub const MAX_CUT_CELL_ASPECT: f64 = 2.0;
+
+/// Where the grid is outside what the cut-cell method handles well (checked once the mask is
+/// built: at the start of a run and in its results).
+pub fn grid_warnings(sim: &Simulation) -> Vec<String> {
+    let e = sim
+        .mask()
+        .elongated_cut_cells(sim.grid(), MAX_CUT_CELL_ASPECT);
+    if e.count == 0 {
+        return Vec::new();
+    }
+    let x = e.worst_centre;
+    vec![format!(
+        "grid: {} cut cells are more than {MAX_CUT_CELL_ASPECT} times as long across the wall as their shortest side (the worst {:.1} at ({:.3}, {:.3}, {:.3}) m): a refinement box's slab crosses the body outside the box there, and the pressure of such cells can alternate from step to step; extend grid.refine over that part of the body",
+        e.count, e.worst_aspect, x[0], x[1], x[2]
+    )]
 }
 
 /// Where the case's wall treatment is outside its validity (checked before and after a run).

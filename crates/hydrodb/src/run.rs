@@ -302,6 +302,9 @@ pub fn run_tow(case: &TowCase, setup: &TowSetup, opts: &TowRun) -> anyhow::Resul
     } else {
         (Simulation::new(setup.flow.clone())?, Vec::new(), 0.0)
     };
+    for w in crate::coefficients::grid_warnings(&sim) {
+        eprintln!("warning: {w}");
+    }
     // The history file holds exactly the samples so far, then is streamed.
     {
         let mut text = String::from(HEADER);

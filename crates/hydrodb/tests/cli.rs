@@ -280,6 +280,34 @@ fn tow_runs_and_resumes_bit_for_bit() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--labels"));
 }
 
+/// A refinement box whose slab crosses the body outside it (here the rear half of the
+/// ellipsoid at a third of the cell size: the nose's cut cells are about 3 times as long along
+/// x, its normal, as across) is warned of at the start of the tow and in its summary; the
+/// same case without the box is not.
+#[test]
+fn tow_warns_of_cut_cells_long_across_the_wall() {
+    let dir = tmp("elongated");
+    let boxed = GOOD.replace(
+        "symmetry: (false, false, true))",
+        "symmetry: (false, false, true), refine: [(lo: (-0.6, -0.2, -0.2), hi: (0.0, 0.2, 0.2), h: 0.0167)])",
+    );
+    assert_ne!(boxed, GOOD);
+    let warning = "cut cells are more than 2 times as long across the wall";
+    let case = write_case(&dir, &boxed);
+    let out = tow(&dir, &case, &dir.join("boxed"), &[]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains(warning), "{stderr}");
+    let summary = std::fs::read_to_string(dir.join("boxed/summary.txt")).unwrap();
+    assert!(summary.contains(warning), "{summary}");
+    let plain = tmp("elongated-plain");
+    let case = write_case(&plain, GOOD);
+    let out = tow(&plain, &case, &plain.join("plain"), &[]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains(warning), "{stderr}");
+}
+
 /// Every shipped tow case checks clean (grid, Re, no refusal).
 #[test]
 fn shipped_tow_cases_check() {
