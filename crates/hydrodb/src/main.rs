@@ -139,10 +139,15 @@ enum Command {
         labels: Option<Vec<String>>,
         /// Output stem: writes <out>.png and <out>.svg.
         #[arg(long)]
-        out: PathBuf,
+        out: Option<PathBuf>,
         /// Plot title.
         #[arg(long, default_value = "load along the hull")]
         title: String,
+        /// Also print the load on the stretches of x between these edges [m], ascending,
+        /// comma-separated (slices that straddle an edge split by length), e.g.
+        /// `--stretches=-2.0,-1.6,-1.1,1.0`.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        stretches: Option<Vec<f64>>,
     },
     /// Redraw force_history.png/svg of a finished or interrupted tow from its history.csv.
     Replot {
@@ -296,7 +301,26 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             labels,
             out,
             title,
+            stretches,
         } => {
+            if out.is_none() && stretches.is_none() {
+                return Err(InputError(
+                    "sections: nothing to do; give --out (the plot) or --stretches (the table)"
+                        .into(),
+                )
+                .into());
+            }
+            if let Some(e) = &stretches {
+                if e.is_empty()
+                    || e.iter().any(|x| !x.is_finite())
+                    || e.windows(2).any(|w| w[1] <= w[0])
+                {
+                    return Err(InputError(format!(
+                        "--stretches: {e:?}: finite edges in ascending order expected"
+                    ))
+                    .into());
+                }
+            }
             if let Some(l) = &labels {
                 if l.len() != inputs.len() {
                     return Err(InputError(format!(
@@ -323,8 +347,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 };
                 runs.push((label, hydrodb::sections::read_csv(&file)?));
             }
-            hydrodb::sections::plot(&out, &title, &runs)?;
-            println!("{}.png and .svg written", out.display());
+            if let Some(e) = &stretches {
+                print!("{}", hydrodb::sections::stretch_table(&runs, e));
+            }
+            if let Some(out) = &out {
+                hydrodb::sections::plot(out, &title, &runs)?;
+                println!("{}.png and .svg written", out.display());
+            }
             Ok(())
         }
         Command::Replot {

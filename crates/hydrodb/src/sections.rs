@@ -120,6 +120,64 @@ pub fn read_csv(path: &std::path::Path) -> anyhow::Result<Vec<Section>> {
     Ok(out)
 }
 
+/// The force (pressure + friction, X Y Z) [N] on each stretch of x between consecutive
+/// `edges` (ascending), with one open stretch below the first edge and one above the last. A
+/// slice that straddles an edge is split in proportion to its length (its load taken as
+/// uniform along it): assigning whole slices by their centre moves up to half a slice's load
+/// across an edge, and two grids' slices (two cells wide) differ in width, which on SUBOFF at
+/// 6° shifted up to 10 N between the stern and the afterbody.
+pub fn stretch_loads(sections: &[Section], edges: &[f64]) -> Vec<[f64; 3]> {
+    let mut out = vec![[0.0; 3]; edges.len() + 1];
+    for sec in sections {
+        let w = sec.x_hi - sec.x_lo;
+        for (k, load) in out.iter_mut().enumerate() {
+            let lo = if k == 0 {
+                f64::NEG_INFINITY
+            } else {
+                edges[k - 1]
+            };
+            let hi = edges.get(k).copied().unwrap_or(f64::INFINITY);
+            let overlap = sec.x_hi.min(hi) - sec.x_lo.max(lo);
+            if overlap <= 0.0 {
+                continue;
+            }
+            let share = if w > 0.0 { overlap / w } else { 1.0 };
+            for (j, l) in load.iter_mut().enumerate() {
+                *l += share * (sec.pressure[j] + sec.friction[j]);
+            }
+        }
+    }
+    out
+}
+
+/// The stretch table of [`stretch_loads`] for labelled runs, as text: one row per run and
+/// force component (X, Y), one column per stretch and the whole body.
+pub fn stretch_table(runs: &[(String, Vec<Section>)], edges: &[f64]) -> String {
+    let mut head = vec![format!("< {}", edges[0])];
+    for w in edges.windows(2) {
+        head.push(format!("{} to {}", w[0], w[1]));
+    }
+    head.push(format!("> {}", edges[edges.len() - 1]));
+    head.push("whole body".into());
+    let mut s = format!(
+        "load [N] over stretches of x [m]\n| run | force | {} |\n",
+        head.join(" | ")
+    );
+    let _ = writeln!(s, "|---|---|{}", "---|".repeat(head.len()));
+    for (label, sections) in runs {
+        let loads = stretch_loads(sections, edges);
+        for (j, name) in [(0, "X"), (1, "Y")] {
+            let mut row = format!("| {label} | {name} |");
+            for l in &loads {
+                let _ = write!(row, " {:+.1} |", l[j]);
+            }
+            let total: f64 = loads.iter().map(|l| l[j]).sum();
+            let _ = writeln!(s, "{row} {total:+.1} |");
+        }
+    }
+    s
+}
+
 /// `stem`.png/svg: for each labelled set of sections, the axial and side force per unit
 /// length (pressure + friction) along x, and each summed from the stern (where along the
 /// hull two runs part).
@@ -175,4 +233,39 @@ pub fn plot(
     }
     plot::save_panels(stem, &charts, 2, (620, 400))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Slices straddling the edges are split by length: a uniform load of 10 N/m along
+    /// x ∈ [0, 1) in slices 0.3 m wide (the last 0.1 m) gives 10 N/m × the stretch's length on
+    /// each stretch, the stretches add up to the whole, and a slice wholly inside one stretch
+    /// goes there whole.
+    #[test]
+    fn stretches_split_the_slices_by_length() {
+        let secs: Vec<Section> = [0.0, 0.3, 0.6, 0.9]
+            .iter()
+            .map(|&x0: &f64| {
+                let x1 = (x0 + 0.3).min(1.0);
+                Section {
+                    x_lo: x0,
+                    x_hi: x1,
+                    pressure: [0.0, 6.0 * (x1 - x0), 0.0],
+                    friction: [1.0 * (x1 - x0), 4.0 * (x1 - x0), 0.0],
+                }
+            })
+            .collect();
+        let loads = stretch_loads(&secs, &[0.25, 0.7]);
+        let want = [2.5, 4.5, 3.0];
+        for (l, w) in loads.iter().zip(want) {
+            assert!((l[1] - w).abs() < 1e-12, "{loads:?}");
+            assert!((l[0] - 0.1 * w).abs() < 1e-12, "{loads:?}");
+        }
+        let whole = stretch_loads(&secs, &[-1.0, 2.0]);
+        assert!((whole[1][1] - 10.0).abs() < 1e-12 && whole[0] == [0.0; 3] && whole[2] == [0.0; 3]);
+        let t = stretch_table(&[("a".into(), secs)], &[0.25, 0.7]);
+        assert!(t.contains("| a | Y | +2.5 | +4.5 | +3.0 | +10.0 |"), "{t}");
+    }
 }

@@ -278,6 +278,35 @@ fn tow_runs_and_resumes_bit_for_bit() {
     let out = plot("only one");
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--labels"));
+
+    // The stretch table alone (no plot): one row per run and component, the two runs' the
+    // same; edges out of order are refused.
+    let table = |edges: &str| {
+        Command::new(bin())
+            .arg("sections")
+            .arg(&whole)
+            .arg(&part)
+            .arg(format!("--stretches={edges}"))
+            .output()
+            .unwrap()
+    };
+    let out = table("-0.1,0.1");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<&str> = text.lines().filter(|l| l.contains(" | Y |")).collect();
+    assert_eq!(rows.len(), 2, "{text}");
+    assert_eq!(
+        rows[0].split_once(" | Y |").unwrap().1,
+        rows[1].split_once(" | Y |").unwrap().1,
+        "{text}"
+    );
+    let out = table("0.1,-0.1");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--stretches"));
 }
 
 /// A refinement box whose slab crosses the body outside it (here the rear half of the
