@@ -116,6 +116,12 @@ matrix case="configs/matrix/remus100-stl.ron":
 tow-suboff:
     cargo run --release -q -p hydrodb -- tow configs/tow/suboff.ron --out out/tow/suboff
 
+# Stern and nose boxes of 1.5 cm cells, 2.65 M cells (docs/towing.md "Two boxes").
+# A drift point on the refined grid (~21 min on 2 cores), its stretches beside the peer's.
+tow-suboff-refined beta="6":
+    cargo run --release -q -p hydrodb -- tow configs/tow/suboff-refined.ron --beta {{beta}} --out out/tow/suboff-refined-b{{beta}}
+    cargo run --release -q -p hydrodb -- sections out/tow/suboff-refined-b{{beta}} validation/openfoam/suboff/results/sections_beta6.csv --labels "hydrodb refined,OpenFOAM (6°)" --stretches=-2.0,-1.6,-1.1,1.0
+
 # The drift curve of the bare hull against Roddy's static derivatives (940 k cells per point).
 drift-suboff betas="0,6,12":
     cargo run --release -q -p hydrodb -- drift configs/tow/suboff.ron --beta {{betas}} --reference -0.005948,-0.012795 --out out/tow/suboff-drift
