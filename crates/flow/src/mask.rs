@@ -542,12 +542,7 @@ impl Mask {
     pub fn elongated_cut_cells(&self, grid: &Grid, max_aspect: f64) -> ElongatedCutCells {
         let mut out = ElongatedCutCells::default();
         for bc in &self.body_cells {
-            let c = bc.padded;
-            let p = [
-                c % grid.stride[1],
-                (c % grid.stride[2]) / grid.stride[1],
-                c / grid.stride[2],
-            ];
+            let p = grid.position(bc.padded);
             let w = [0, 1, 2].map(|d| grid.width[d][p[d]]);
             let area = (bc.g[0] * bc.g[0] + bc.g[1] * bc.g[1] + bc.g[2] * bc.g[2]).sqrt();
             if area == 0.0 {

@@ -153,11 +153,15 @@ pub fn stretch_loads(sections: &[Section], edges: &[f64]) -> Vec<[f64; 3]> {
 /// The stretch table of [`stretch_loads`] for labelled runs, as text: one row per run and
 /// force component (X, Y), one column per stretch and the whole body.
 pub fn stretch_table(runs: &[(String, Vec<Section>)], edges: &[f64]) -> String {
-    let mut head = vec![format!("< {}", edges[0])];
-    for w in edges.windows(2) {
-        head.push(format!("{} to {}", w[0], w[1]));
-    }
-    head.push(format!("> {}", edges[edges.len() - 1]));
+    let mut head = match (edges.first(), edges.last()) {
+        (Some(first), Some(last)) => {
+            let mut h = vec![format!("< {first}")];
+            h.extend(edges.windows(2).map(|w| format!("{} to {}", w[0], w[1])));
+            h.push(format!("> {last}"));
+            h
+        }
+        _ => vec!["all x".to_string()],
+    };
     head.push("whole body".into());
     let mut s = format!(
         "load [N] over stretches of x [m]\n| run | force | {} |\n",
@@ -265,7 +269,13 @@ mod tests {
         }
         let whole = stretch_loads(&secs, &[-1.0, 2.0]);
         assert!((whole[1][1] - 10.0).abs() < 1e-12 && whole[0] == [0.0; 3] && whole[2] == [0.0; 3]);
-        let t = stretch_table(&[("a".into(), secs)], &[0.25, 0.7]);
+        let t = stretch_table(&[("a".into(), secs.clone())], &[0.25, 0.7]);
         assert!(t.contains("| a | Y | +2.5 | +4.5 | +3.0 | +10.0 |"), "{t}");
+        // No edges: one stretch, the whole hull (no panic).
+        let t = stretch_table(&[("a".into(), secs)], &[]);
+        assert!(
+            t.contains("| all x | whole body |") && t.contains("| a | Y | +10.0 | +10.0 |"),
+            "{t}"
+        );
     }
 }
