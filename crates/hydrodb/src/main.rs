@@ -47,7 +47,8 @@ struct RunArgs {
     quiet: bool,
     /// Also write the final flow field (velocity, pressure, face aperture β and, where the
     /// case has one, the eddy viscosity at the cells) to field.vtr in the output folder, for
-    /// ParaView (about 50 bytes per cell).
+    /// ParaView (about 50 bytes per cell), and the wall-model columns (position, matching
+    /// height, area, slip, wall stress, y⁺) to wall.csv.
     #[arg(long)]
     field: bool,
 }

@@ -482,6 +482,10 @@ pub fn run_tow(case: &TowCase, setup: &TowSetup, opts: &TowRun) -> anyhow::Resul
         )?;
         if opts.write_field {
             sim.write_vtk(&work.join(FIELD_FILE))?;
+            casefile::write_atomic(
+                &work.join(crate::sections::WALL_FILE),
+                crate::sections::wall_columns_csv(&sim).as_bytes(),
+            )?;
         }
         for f in [CHECKPOINT_FILE, RUN_STATE_FILE, STATUS_FILE] {
             let _ = std::fs::remove_file(work.join(f));

@@ -90,6 +90,42 @@ pub fn to_csv(sections: &[Section]) -> String {
     s
 }
 
+/// The file a tow with `--field` writes its wall-model columns to.
+pub const WALL_FILE: &str = "wall.csv";
+
+/// Every wall-model column of `sim` at the last step, one row each: its face centre [m]
+/// (body coordinates), velocity component, matching height [m], the wall area it stands for
+/// [m²], the resolved slip relative to the wall U_e [m/s], its wall stress τ_w/ρ [m²/s²]
+/// (along the component, on the body) and y_m⁺ = y_m |τ_w/ρ|^{1/2}/ν of its own component.
+/// Where on the hull the friction comes from, and how the matching height and the slip vary
+/// with the cut (a grid-aligned wall against an inclined one). Empty (header only) without a
+/// wall model.
+pub fn wall_columns_csv(sim: &Simulation) -> String {
+    let mut s = String::from(
+        "x_m,y_m,z_m,comp,height_m,area_m2,slip_m_per_s,tau_over_rho_m2_per_s2,y_plus\n",
+    );
+    let (Some(wm), Some(profiles)) = (sim.wall_model(), sim.wall_profiles()) else {
+        return s;
+    };
+    let u = sim.velocity();
+    let v_body = sim.state().v;
+    let pivot = sim.config().pivot;
+    let nu = sim.config().fluid.nu;
+    for (c, col) in wm.columns.iter().enumerate() {
+        let slip = u[col.comp][col.padded]
+            - flow::mask::rigid_velocity(&v_body, col.x_face, pivot, col.comp);
+        let tau = wm.stress(profiles, c);
+        let y_plus = col.height * tau.abs().sqrt() / nu;
+        let [x, y, z] = col.x_face;
+        let _ = writeln!(
+            s,
+            "{x:e},{y:e},{z:e},{},{:e},{:e},{slip:e},{tau:e},{y_plus:e}",
+            col.comp, col.height, col.unit_load[col.comp]
+        );
+    }
+    s
+}
+
 /// Read a `sections.csv` (ours, or another code's in the same columns).
 pub fn read_csv(path: &std::path::Path) -> anyhow::Result<Vec<Section>> {
     let text =

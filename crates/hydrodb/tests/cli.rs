@@ -240,6 +240,41 @@ fn tow_runs_and_resumes_bit_for_bit() {
     );
     let field = std::fs::read_to_string(part.join("field.vtr")).unwrap();
     assert!(field.contains("Name=\"u\"") && field.contains("Name=\"p\""));
+    assert!(!whole.join("wall.csv").exists(), "wall.csv without --field");
+    // wall.csv: one row per wall column; its stresses times areas add up to the friction
+    // that sections.csv bins (ρ = 1000, the z = 0 mirror doubles X and Y), component by
+    // component, to round-off (the same τ_w, summed in another order).
+    let wall = std::fs::read_to_string(part.join("wall.csv")).unwrap();
+    let mut from_columns = [0.0f64; 3];
+    let mut rows = 0;
+    for line in wall.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(v.len(), 9, "{line}");
+        assert!(v[4] > 0.0, "matching height must be positive: {line}");
+        from_columns[v[3] as usize] += 1000.0 * v[7] * v[5] * 2.0;
+        rows += 1;
+    }
+    assert!(rows > 100, "{rows} wall columns");
+    let mut from_sections = [0.0f64; 3];
+    for line in std::fs::read_to_string(part.join("sections.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+    {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        for j in 0..3 {
+            from_sections[j] += v[5 + j];
+        }
+    }
+    for j in 0..2 {
+        assert!(
+            (from_columns[j] - from_sections[j]).abs() <= 1e-9 * from_sections[0].abs(),
+            "friction {j}: wall.csv {} vs sections.csv {}",
+            from_columns[j],
+            from_sections[j]
+        );
+    }
+    assert!(from_sections[0] < 0.0, "the friction drags the body back");
     let a = std::fs::read_to_string(whole.join("history.csv")).unwrap();
     let b = std::fs::read_to_string(part.join("history.csv")).unwrap();
     assert_eq!(a, b, "resumed history differs");
