@@ -172,6 +172,16 @@ suboff-profiles:
     cargo run --release -q -p hydrodb -- tow configs/tow/suboff.ron --beta 6 --field --quiet --out out/tow/suboff-b6-field
     python3 validation/openfoam/suboff/profiles.py compare out/tow/suboff-b6-field/field.vtr validation/openfoam/suboff/results/profiles_beta6.csv
 
+# The flow is axisymmetric straight ahead, so what varies around the hull is the grid's.
+# Refined grid straight ahead, then its near-wall speed and wall stress by azimuth (~13 min).
+suboff-azimuths:
+    cargo run --release -q -p hydrodb -- tow configs/tow/suboff-refined.ron --beta 0 --field --quiet --out out/tow/suboff-refined-b0-field
+    python3 validation/openfoam/suboff/profiles.py azimuths out/tow/suboff-refined-b0-field/field.vtr
+
+# The convection scheme's numerical diffusion across a flow oblique to the grid (numpy; 2 s).
+false-diffusion:
+    python3 validation/numerics/false_diffusion.py
+
 # --- fuzzing -------------------------------------------------------------------------
 
 # Coverage-guided fuzzing (libFuzzer via cargo-fuzz) of every input parser for `seconds`

@@ -4,6 +4,7 @@
     profiles.py sample-dict PEER_CASE          # writes PEER_CASE/system/profilesDict
     profiles.py collect PEER_LINES OUT.csv     # the peer's sampled lines as one CSV
     profiles.py compare FIELD.vtr PEER.csv     # prints speed, Cp and nu_t tables
+    profiles.py azimuths FIELD.vtr [X ...]     # a straight-ahead run's speed and wall stress by azimuth
 
 The first writes an OpenFOAM `sets` function object that samples U, p and nut along lines
 normal to the hull (radially, in the leeward, windward and top meridians) at a few stations
@@ -25,6 +26,7 @@ is +z in both (the peer is a half model, z >= 0; hydrodb keeps z >= 0 under its 
 The peer's p is kinematic (p/rho).
 """
 import array
+import csv
 import base64
 import bisect
 import math
@@ -223,6 +225,58 @@ def compare(field_path, peer_csv):
                 print(f"x={x:+.2f} r={r:.3f} {name:4s} " + " ".join(cells))
 
 
+AZIMUTHS = [0, 15, 30, 45, 60, 75, 90]
+
+
+def azimuths(field_path, stations):
+    """A straight-ahead run's speed along radial lines at azimuths 0-90 deg (0: +y, 90: +z,
+    the grid's axes) and, from the run's wall.csv beside the field, its wall stress by
+    azimuth. The flow is axisymmetric, so what varies with the azimuth is the grid's."""
+    f = Field(field_path)
+    print(f"speed relative to the hull [m/s] at distances from the wall [m] {DISTANCES[:9]}")
+    for x in stations:
+        r = radius(x)
+        print(f"x={x:+.2f} r={r:.3f}")
+        for az in AZIMUTHS:
+            a = math.radians(az)
+            cells = []
+            for d in DISTANCES[:9]:
+                rr = r + START + d
+                u = f.sample([x, rr * math.cos(a), rr * math.sin(a)], "u", 3)
+                cells.append("  --" if u is None else "{:4.2f}".format(
+                    math.sqrt((u[0] - SPEED) ** 2 + u[1] ** 2 + u[2] ** 2)))
+            print(f"  azimuth {az:2d}: " + " ".join(cells))
+    wall = os.path.join(os.path.dirname(field_path), "wall.csv")
+    if not os.path.exists(wall):
+        return
+    edges = [-2.2, -2.0, -1.6, -1.1, 1.0]
+    bins = 9
+    acc = {}
+    with open(wall) as fh:
+        rows = csv.DictReader(fh)
+        for row in rows:
+            if row["comp"] != "0":
+                continue
+            x = float(row["x_m"])
+            k = next((i for i in range(len(edges) - 1) if edges[i] <= x < edges[i + 1]), None)
+            if k is None:
+                continue
+            phi = math.degrees(math.atan2(abs(float(row["z_m"])), abs(float(row["y_m"]))))
+            b = min(int(phi / 90 * bins), bins - 1)
+            a = float(row["area_m2"])
+            sums = acc.setdefault((k, b), [0.0, 0.0, 0.0])
+            sums[0] += a
+            sums[1] += a * float(row["tau_over_rho_m2_per_s2"])
+            sums[2] += a * float(row["slip_m_per_s"])
+    print("\nwall stress -tau_w/rho [m^2/s^2] (x-columns, area-weighted) by azimuth, 10 deg bins from +y")
+    for k in range(len(edges) - 1):
+        cells = []
+        for b in range(bins):
+            s = acc.get((k, b))
+            cells.append("  --  " if s is None else f"{-s[1] / s[0]:.4f}")
+        print(f"x {edges[k]:+.1f} to {edges[k + 1]:+.1f}: " + " ".join(cells))
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "sample-dict":
         sample_dict(sys.argv[2])
@@ -230,5 +284,7 @@ if __name__ == "__main__":
         collect(sys.argv[2], sys.argv[3])
     elif len(sys.argv) == 4 and sys.argv[1] == "compare":
         compare(sys.argv[2], sys.argv[3])
+    elif len(sys.argv) >= 3 and sys.argv[1] == "azimuths":
+        azimuths(sys.argv[2], [float(x) for x in sys.argv[3:]] or [-1.0, -1.8, -1.95, -2.1])
     else:
         sys.exit(__doc__)

@@ -1,0 +1,78 @@
+#!/usr/bin/env python3
+"""Numerical diffusion of the solver's convection scheme across a flow oblique to the grid.
+
+    python3 validation/numerics/false_diffusion.py        # needs numpy
+
+The face values of convection.rs, re-implemented here on a scalar: the upwind-biased
+third-order value (5 u + 2 d - uu)/6 bounded by WaterLily's median limiter, the flux a * phi_face,
+its conservative difference, AB2 in time at CFL 0.25 (the tows' cfl). A periodic shear layer
+phi = sin(k . x) is carried ALONG its crests (a . k = 0), so the exact solution does not
+change: the decay of its amplitude, A = A0 exp(-nu_num |k|^2 t), is numerical diffusion
+across the flow. The table gives nu_num / (U h) against the cells per wavelength and the flow's
+angle to the grid lines (0: along x, none by construction; tan = 1/4, 1/2, 1). Times U h
+(U the speed, h the cell) it compares with an eddy viscosity.
+
+This models the scheme, not the solver's code (no cut cells, no pressure, one scalar), so it
+says how much the scheme alone smears a layer that a flow crosses the grid lines through: at
+the SUBOFF stern the near-wall flow crosses them at the taper angle and, at drift, with the
+cross-flow (docs/towing.md, "The inner layer at the stern depends on the grid's axes").
+"""
+import numpy as np
+
+
+def median(a, b, c):
+    return np.maximum(np.minimum(a, b), np.minimum(np.maximum(a, b), c))
+
+
+def face_value(uu, u, d):
+    # convection.rs `quick`: far-upwind uu, upwind u, downwind d
+    return median((5 * u + 2 * d - uu) / 6, u, median(10 * u - 9 * uu, u, d))
+
+
+def flux(phi, a, axis):
+    """a * phi at the faces i + 1/2 along `axis` (periodic), upwinded on the sign of a."""
+    m1 = phi
+    p1 = np.roll(phi, -1, axis)
+    m2 = np.roll(phi, 1, axis)
+    p2 = np.roll(phi, -2, axis)
+    return a * np.where(a > 0, face_value(m2, m1, p1), face_value(p2, p1, m1))
+
+
+def tendency(phi, a, h):
+    fx = flux(phi, a[0], 0)
+    fy = flux(phi, a[1], 1)
+    return -((fx - np.roll(fx, 1, 0)) + (fy - np.roll(fy, 1, 1))) / h
+
+
+def decay(periods, cells_per_wavelength, travel_wavelengths=10.0):
+    """(angle of the flow to the grid [deg], nu_num / (U h)) for a wave with `periods` =
+    (m_x, m_y) periods across the unit box."""
+    mx, my = periods
+    m = np.hypot(mx, my)
+    n = int(round(cells_per_wavelength * m))
+    h = 1.0 / n
+    x = (np.arange(n) + 0.5) * h
+    xx, yy = np.meshgrid(x, x, indexing="ij")
+    k = 2 * np.pi * np.array([mx, my])
+    phi = np.sin(k[0] * xx + k[1] * yy)
+    a = np.array([-my, mx]) / m  # unit speed along the crests
+    dt = 0.25 * h / np.max(np.abs(a))
+    steps = int(travel_wavelengths * cells_per_wavelength * h / dt)
+    amp0 = np.sqrt(2 * np.mean(phi**2))
+    previous = None
+    for _ in range(steps):
+        r = tendency(phi, a, h)
+        phi = phi + dt * (r if previous is None else 1.5 * r - 0.5 * previous)
+        previous = r
+    amp = np.sqrt(2 * np.mean(phi**2))
+    nu = -np.log(amp / amp0) / (np.dot(k, k) * steps * dt)
+    return np.degrees(np.arctan2(abs(a[1]), abs(a[0]))), nu / h + 0.0  # no -0
+
+
+if __name__ == "__main__":
+    waves = [(0, 1), (1, 4), (1, 2), (1, 1)]
+    angles = [decay(w, 8, 1.0)[0] for w in waves]
+    print("nu_num / (U h) across a layer carried at an angle to the grid lines")
+    print("cells per wavelength | " + " | ".join(f"{t:4.1f} deg" for t in angles))
+    for cells in [4, 6, 8, 12, 16, 24]:
+        print(f"{cells:20d} | " + " | ".join(f"{decay(w, cells)[1]:.2e}" for w in waves))
