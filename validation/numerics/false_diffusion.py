@@ -38,6 +38,16 @@ def flux(phi, a, axis):
     return a * np.where(a > 0, face_value(m2, m1, p1), face_value(p2, p1, m1))
 
 
+def flux_fifth(phi, a, axis):
+    """For comparison: the fifth-order upwind-biased face value (the linear weights of WENO5),
+    no limiter."""
+    def at(s):
+        return np.roll(phi, -s, axis)  # at(s)[i] = phi[i + s]
+    from_low = (2 * at(-2) - 13 * at(-1) + 47 * phi + 27 * at(1) - 3 * at(2)) / 60
+    from_high = (2 * at(3) - 13 * at(2) + 47 * at(1) + 27 * phi - 3 * at(-1)) / 60
+    return a * np.where(a > 0, from_low, from_high)
+
+
 def tendency(phi, a, h):
     fx = flux(phi, a[0], 0)
     fy = flux(phi, a[1], 1)
@@ -75,4 +85,8 @@ if __name__ == "__main__":
     print("nu_num / (U h) across a layer carried at an angle to the grid lines")
     print("cells per wavelength | " + " | ".join(f"{t:4.1f} deg" for t in angles))
     for cells in [4, 6, 8, 12, 16, 24]:
+        print(f"{cells:20d} | " + " | ".join(f"{decay(w, cells)[1]:.2e}" for w in waves))
+    print("for comparison, fifth-order upwind-biased face values (no limiter)")
+    flux = flux_fifth
+    for cells in [4, 6, 8, 12]:
         print(f"{cells:20d} | " + " | ".join(f"{decay(w, cells)[1]:.2e}" for w in waves))
