@@ -48,6 +48,18 @@ def flux_fifth(phi, a, axis):
     return a * np.where(a > 0, from_low, from_high)
 
 
+def flux_fifth_limited(phi, a, axis):
+    """The fifth-order value bounded by the same median limiter as the solver's."""
+    def at(s):
+        return np.roll(phi, -s, axis)
+    m2, m1, c0, p1, p2, p3 = at(-2), at(-1), phi, at(1), at(2), at(3)
+    q_low = (2 * m2 - 13 * m1 + 47 * c0 + 27 * p1 - 3 * p2) / 60
+    q_high = (2 * p3 - 13 * p2 + 47 * p1 + 27 * c0 - 3 * m1) / 60
+    from_low = median(q_low, c0, median(10 * c0 - 9 * m1, c0, p1))
+    from_high = median(q_high, p1, median(10 * p1 - 9 * p2, p1, c0))
+    return a * np.where(a > 0, from_low, from_high)
+
+
 def tendency(phi, a, h):
     fx = flux(phi, a[0], 0)
     fy = flux(phi, a[1], 1)
@@ -86,7 +98,11 @@ if __name__ == "__main__":
     print("cells per wavelength | " + " | ".join(f"{t:4.1f} deg" for t in angles))
     for cells in [4, 6, 8, 12, 16, 24]:
         print(f"{cells:20d} | " + " | ".join(f"{decay(w, cells)[1]:.2e}" for w in waves))
-    print("for comparison, fifth-order upwind-biased face values (no limiter)")
-    flux = flux_fifth
-    for cells in [4, 6, 8, 12]:
-        print(f"{cells:20d} | " + " | ".join(f"{decay(w, cells)[1]:.2e}" for w in waves))
+    for title, f in [
+        ("fifth-order upwind-biased face values (no limiter)", flux_fifth),
+        ("fifth-order face values with the median limiter", flux_fifth_limited),
+    ]:
+        print(f"for comparison, {title}")
+        flux = f
+        for cells in [4, 6, 8, 12]:
+            print(f"{cells:20d} | " + " | ".join(f"{decay(w, cells)[1]:.2e}" for w in waves))
