@@ -268,6 +268,8 @@ def azimuths(field_path, stations):
             sums[0] += a
             sums[1] += a * float(row["tau_over_rho_m2_per_s2"])
             sums[2] += a * float(row["slip_m_per_s"])
+    if not acc:
+        return
     print("\nwall stress -tau_w/rho [m^2/s^2] (x-columns, area-weighted) by azimuth, 10 deg bins from +y")
     for k in range(len(edges) - 1):
         cells = []
