@@ -12,6 +12,10 @@ across the flow. The table gives nu_num / (U h) against the cells per wavelength
 angle to the grid lines (0: along x, none by construction; tan = 1/4, 1/2, 1). Times U h
 (U the speed, h the cell) it compares with an eddy viscosity.
 
+For comparison it also runs fifth-order face values: unlimited, bounded by the same median
+limiter, and bounded by Suresh & Huynh's monotonicity-preserving limiter (MP5), which keeps
+the unlimited value on smooth data from six cells per wavelength.
+
 This models the scheme, not the solver's code (no cut cells, no pressure, one scalar), so it
 says how much the scheme alone smears a layer that a flow crosses the grid lines through: at
 the SUBOFF stern the near-wall flow crosses them at the taper angle and, at drift, with the
@@ -60,6 +64,45 @@ def flux_fifth_limited(phi, a, axis):
     return a * np.where(a > 0, from_low, from_high)
 
 
+def minmod(a, b):
+    return np.where(a * b > 0, np.sign(a) * np.minimum(abs(a), abs(b)), 0.0)
+
+
+def minmod4(a, b, c, d):
+    s = np.sign(a)
+    same = (np.sign(b) == s) & (np.sign(c) == s) & (np.sign(d) == s)
+    least = np.minimum(np.minimum(abs(a), abs(b)), np.minimum(abs(c), abs(d)))
+    return np.where(same, s * least, 0.0)
+
+
+def mp5_value(vm2, vm1, v0, vp1, vp2, alpha=4.0):
+    """Suresh & Huynh's (1997, J. Comput. Phys. 136) monotonicity-preserving bound on the
+    fifth-order value at i + 1/2: the linear value where it lies between v_i and the
+    monotone bound v_mp, else clipped to an interval that admits smooth extrema."""
+    vor = (2 * vm2 - 13 * vm1 + 47 * v0 + 27 * vp1 - 3 * vp2) / 60
+    vmp = v0 + minmod(vp1 - v0, alpha * (v0 - vm1))
+    d_m = vm2 - 2 * vm1 + v0
+    d_0 = vm1 - 2 * v0 + vp1
+    d_p = v0 - 2 * vp1 + vp2
+    curv_hi = minmod4(4 * d_0 - d_p, 4 * d_p - d_0, d_0, d_p)
+    curv_lo = minmod4(4 * d_0 - d_m, 4 * d_m - d_0, d_0, d_m)
+    v_ul = v0 + alpha * (v0 - vm1)
+    v_md = 0.5 * (v0 + vp1) - 0.5 * curv_hi
+    v_lc = v0 + 0.5 * (v0 - vm1) + 4.0 / 3.0 * curv_lo
+    lo = np.maximum(np.minimum(np.minimum(v0, vp1), v_md), np.minimum(np.minimum(v0, v_ul), v_lc))
+    hi = np.minimum(np.maximum(np.maximum(v0, vp1), v_md), np.maximum(np.maximum(v0, v_ul), v_lc))
+    return np.where((vor - v0) * (vor - vmp) <= 0, vor, np.minimum(np.maximum(vor, lo), hi))
+
+
+def flux_mp5(phi, a, axis):
+    """For comparison: MP5 face values (bounded fifth order)."""
+    def at(s):
+        return np.roll(phi, -s, axis)
+    from_low = mp5_value(at(-2), at(-1), phi, at(1), at(2))
+    from_high = mp5_value(at(3), at(2), at(1), phi, at(-1))
+    return a * np.where(a > 0, from_low, from_high)
+
+
 def tendency(phi, a, h):
     fx = flux(phi, a[0], 0)
     fy = flux(phi, a[1], 1)
@@ -101,6 +144,7 @@ if __name__ == "__main__":
     for title, f in [
         ("fifth-order upwind-biased face values (no limiter)", flux_fifth),
         ("fifth-order face values with the median limiter", flux_fifth_limited),
+        ("fifth-order face values bounded by MP5 (Suresh & Huynh)", flux_mp5),
     ]:
         print(f"for comparison, {title}")
         flux = f
