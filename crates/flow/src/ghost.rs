@@ -25,6 +25,26 @@
 //! corners). The ghost values are written into u before the predictor and overwritten by the
 //! rigid values after the step, so nothing of them is state: a checkpoint restart is
 //! unchanged.
+//!
+//! Under the turbulent wall model (`Wall::Model(MixingLength)`) the tangential part is not
+//! continued flat but with the slope of the law of the wall at the mirror point
+//! ([`Tangential::LawOfTheWall`]): a flat continuation tells the stencil that the velocity
+//! profile has no gradient at the wall, so the upwind-biased face values next to it carry the
+//! outer speed down to the wall, where the modelled layer has its steepest part (the wall
+//! function's velocity reconstruction at the interface nodes of Cartesian immersed
+//! boundaries: Capizzano 2011, AIAA J. 49; Berger & Aftosmis 2012, AIAA 2012-1301). The slope
+//! is Spalding's law's, with u_τ from the mirror point's own tangential speed and distance
+//! (the equilibrium layer; κ = 0.41 and B = 5.2, the log-law intercept of the columns'
+//! mixing length): continuing linearly from the mirror point over the 2d to the ghost,
+//!
+//! ```text
+//! u_ghost − V = λ (u_m − V)_t − ((u_m − V)·n) n,   λ = 1 − 2 d u′(d)/u(d) = 1 − 2 y⁺/(u⁺ dy⁺/du⁺),
+//! ```
+//!
+//! λ = −1 (the no-slip reflection) in the viscous sublayer, 1 − 2/(κ u⁺) in the log layer
+//! (0.8 at u⁺ = 24). The laminar wall model keeps the flat continuation: its Stokes layer
+//! (0.45 mm in the oscillation cases) is far thinner than a cell, and the outer flow has no
+//! slope at the wall.
 
 use crate::grid::Grid;
 use crate::mask::{rigid_velocity, Geometry, Mask};
@@ -35,6 +55,17 @@ struct Interp {
     at: Vec<(u32, f64)>,
 }
 
+/// How the ghosts continue the tangential velocity into the body.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Tangential {
+    #[default]
+    /// Flat (zero normal gradient): the free-slip wall and the laminar wall model.
+    Slip,
+    /// With the slope of the turbulent law of the wall at the mirror point, for a fluid of
+    /// kinematic viscosity `nu` [m²/s] (the `MixingLength` wall model).
+    LawOfTheWall { nu: f64 },
+}
+
 /// One ghost face.
 #[derive(Clone, Debug)]
 struct Ghost {
@@ -43,6 +74,8 @@ struct Ghost {
     /// Unit wall normal (out of the body) and the wall point.
     n: [f64; 3],
     x_wall: [f64; 3],
+    /// Depth below the wall, the mirror point's distance from it [m].
+    depth: f64,
     /// Interpolation of u_0, u_1, u_2 at the mirror point.
     interp: [Interp; 3],
 }
@@ -51,6 +84,7 @@ struct Ghost {
 #[derive(Clone, Debug, Default)]
 pub struct SlipGhosts {
     ghosts: Vec<Ghost>,
+    tangential: Tangential,
 }
 
 /// Index i with nodes[i] ≤ x < nodes[i+1] (clamped to the table), and the fraction.
@@ -64,7 +98,7 @@ fn bracket(nodes: &[f64], x: f64) -> (usize, f64) {
 impl SlipGhosts {
     /// The body faces of `mask` within two faces of a fluid face of the same component (the
     /// convective stencil's reach), with their mirror-point interpolations.
-    pub fn new(grid: &Grid, mask: &Mask, body: &dyn Geometry) -> Self {
+    pub fn new(grid: &Grid, mask: &Mask, body: &dyn Geometry, tangential: Tangential) -> Self {
         let mut rigid: [Vec<bool>; 3] = [0, 1, 2].map(|_| vec![false; grid.len]);
         for d in 0..3 {
             for r in &mask.rigid[d] {
@@ -111,11 +145,15 @@ impl SlipGhosts {
                     padded: i as u32,
                     n,
                     x_wall,
+                    depth: phi.abs(),
                     interp,
                 });
             }
         }
-        Self { ghosts }
+        Self {
+            ghosts,
+            tangential,
+        }
     }
 
     /// Number of ghost faces.
@@ -146,9 +184,60 @@ impl SlipGhosts {
                 rel_n += (um[c] - rigid_velocity(v, g.x_wall, pivot, c)) * g.n[c];
             }
             let d = g.comp as usize;
-            u[d][g.padded as usize] = um[d] - 2.0 * rel_n * g.n[d];
+            u[d][g.padded as usize] = match self.tangential {
+                Tangential::LawOfTheWall { nu } => {
+                    let wall = [0, 1, 2].map(|c| rigid_velocity(v, g.x_wall, pivot, c));
+                    let t = [0, 1, 2].map(|c| um[c] - wall[c] - rel_n * g.n[c]);
+                    let speed = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+                    let lambda = law_of_the_wall_continuation(speed * g.depth / nu);
+                    wall[d] + lambda * t[d] - rel_n * g.n[d]
+                }
+                Tangential::Slip => um[d] - 2.0 * rel_n * g.n[d],
+            };
         }
     }
+}
+
+/// Log-law constants of Spalding's law (κ as the columns' mixing length; B its intercept).
+const KAPPA: f64 = crate::wallmodel::KAPPA;
+const B: f64 = 5.2;
+
+/// Spalding's (1961) law of the wall, y⁺(u⁺), and its slope dy⁺/du⁺: one formula through the
+/// viscous sublayer, the buffer layer and the log layer.
+fn spalding(u_plus: f64) -> (f64, f64) {
+    let k = KAPPA * u_plus;
+    let e = (-KAPPA * B).exp();
+    let ex = k.exp();
+    let y_plus = u_plus + e * (ex - 1.0 - k - 0.5 * k * k - k * k * k / 6.0);
+    let slope = 1.0 + e * KAPPA * (ex - 1.0 - k - 0.5 * k * k);
+    (y_plus, slope)
+}
+
+/// λ of the module's formula for a point at distance d from the wall moving at speed u_t
+/// relative to it, given Re_d = u_t d / ν: u⁺ from u⁺ y⁺(u⁺) = Re_d (Newton on its logarithm,
+/// which is nearly linear in u⁺), then λ = 1 − 2 y⁺/(u⁺ dy⁺/du⁺), in [−1, 1].
+pub fn law_of_the_wall_continuation(re_d: f64) -> f64 {
+    if !(re_d > 0.0) || !re_d.is_finite() {
+        return 1.0;
+    }
+    let target = re_d.ln();
+    // Start in the sublayer (y⁺ = u⁺), capped in the log layer's range: ln(u⁺ y⁺) is concave
+    // enough in u⁺ that Newton from here converges in a few steps over 1e-6 < Re_d < 1e12.
+    let mut u_plus = re_d.sqrt().min(30.0);
+    for _ in 0..60 {
+        let (y_plus, slope) = spalding(u_plus);
+        let residual = (u_plus * y_plus).ln() - target;
+        let derivative = 1.0 / u_plus + slope / y_plus;
+        let next = u_plus - residual / derivative;
+        let next = if next > 0.0 { next } else { 0.5 * u_plus };
+        if (next - u_plus).abs() <= 1e-12 * u_plus {
+            u_plus = next;
+            break;
+        }
+        u_plus = next;
+    }
+    let (y_plus, slope) = spalding(u_plus);
+    (1.0 - 2.0 * y_plus / (u_plus * slope)).clamp(-1.0, 1.0)
 }
 
 /// Trilinear interpolation of component c at x from its non-rigid faces (weights

@@ -87,10 +87,19 @@ impl Simulation {
         }
         let mut sim = Self::from_parts(cfg.clone(), grid, mask, cs);
         if cfg.wall != Wall::NoSlip {
+            // The turbulent wall model's ghosts follow the law of the wall (ghost.rs); free
+            // slip and the laminar layer continue flat.
+            let tangential = match cfg.wall {
+                Wall::Model(crate::WallLayer::MixingLength) => {
+                    crate::ghost::Tangential::LawOfTheWall { nu: cfg.fluid.nu }
+                }
+                _ => crate::ghost::Tangential::Slip,
+            };
             sim.setup.slip_ghosts = Some(crate::ghost::SlipGhosts::new(
                 &sim.setup.grid,
                 &sim.setup.mask,
                 &ShapeGeometry(&cfg.body),
+                tangential,
             ));
         }
         Ok(sim)
