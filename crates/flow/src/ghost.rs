@@ -330,4 +330,82 @@ mod tests {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }
     }
+
+    /// The law-of-the-wall continuation: the no-slip reflection in the viscous sublayer, the
+    /// log layer's 1 − 2/(κ u⁺) above it (Spalding's law differs from the pure log law by its
+    /// polynomial terms, below 1 % of y⁺ at u⁺ ≥ 24, hence that tolerance), and in between a
+    /// value that rises with the distance and stays within the two reflections.
+    #[test]
+    fn law_of_the_wall_continuation_spans_no_slip_to_the_log_layer() {
+        use super::{law_of_the_wall_continuation as lambda, spalding, KAPPA};
+        for re in [1e-4, 1e-2, 1.0] {
+            assert!((lambda(re) + 1.0).abs() < 1e-3, "Re_d {re}: {}", lambda(re));
+        }
+        for u_plus in [24.0, 28.0, 32.0] {
+            let (y_plus, slope) = spalding(u_plus);
+            let re = u_plus * y_plus;
+            // The inversion recovers u⁺: λ is the formula's at that u⁺ to round-off.
+            let exact = 1.0 - 2.0 * y_plus / (u_plus * slope);
+            assert!((lambda(re) - exact).abs() < 1e-9, "{} vs {exact}", lambda(re));
+            let log_layer = 1.0 - 2.0 / (KAPPA * u_plus);
+            assert!((lambda(re) - log_layer).abs() < 0.01 * log_layer, "{}", lambda(re));
+        }
+        let mut previous = -1.0;
+        for k in -40..=120 {
+            let l = lambda(10f64.powf(k as f64 / 10.0));
+            assert!(l.is_finite() && (-1.0..=1.0).contains(&l), "Re_d 1e{}: {l}", k / 10);
+            assert!(l >= previous - 1e-12, "not monotone at Re_d 1e{}", k / 10);
+            previous = l;
+        }
+        assert_eq!(lambda(0.0), 1.0);
+        assert_eq!(lambda(f64::NAN), 1.0);
+    }
+
+    /// Under the turbulent wall model a uniform stream's ghosts keep the reversed normal part
+    /// and scale the tangential part by λ of the stream's tangential speed at the mirror
+    /// point's distance (a constant field is interpolated exactly).
+    #[test]
+    fn turbulent_wall_model_ghosts_follow_the_law_of_the_wall() {
+        use crate::WallLayer;
+        let nu = 1e-6;
+        let cfg = FlowConfig {
+            grid: GridSpec {
+                h: 0.1,
+                uniform_half_size: [0.8; 3],
+                far_field: 2.0,
+                stretch: 1.1,
+                symmetry: [false; 3],
+                refine: Vec::new(),
+            },
+            fluid: Fluid { rho: 1000.0, nu },
+            body: Shape::Ellipsoid {
+                semi_axes: [0.6, 0.4, 0.3],
+            },
+            pivot: [0.0; 3],
+            turbulence: Turbulence::Laminar,
+            wall: Wall::Model(WallLayer::MixingLength),
+        };
+        let mut sim = Simulation::new(cfg).unwrap();
+        let stream = [1.0, 0.5, -0.3];
+        let gh = sim.slip_ghosts().unwrap().clone();
+        let u = sim.velocity_mut();
+        for d in 0..3 {
+            u[d].iter_mut().for_each(|x| *x = stream[d]);
+        }
+        gh.fill(u, &[0.0; 6], [0.0; 3]);
+        let mut scaled = 0;
+        for g in &gh.ghosts {
+            let d = g.comp as usize;
+            let un: f64 = (0..3).map(|c| stream[c] * g.n[c]).sum();
+            let t = [0, 1, 2].map(|c| stream[c] - un * g.n[c]);
+            let speed = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+            let l = super::law_of_the_wall_continuation(speed * g.depth / nu);
+            let want = l * t[d] - un * g.n[d];
+            let got = u[d][g.padded as usize];
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+            scaled += usize::from(l < 0.9);
+        }
+        // Ghosts 1–20 cm deep in a 1 m/s stream have Re_d 1e5 and more: λ ≈ 0.8, not 1.
+        assert!(scaled > gh.len() / 2, "{scaled} of {}", gh.len());
+    }
 }
