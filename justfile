@@ -117,7 +117,7 @@ tow-suboff:
     cargo run --release -q -p hydrodb -- tow configs/tow/suboff.ron --out out/tow/suboff
 
 # Stern and nose boxes of 1.5 cm cells, 2.65 M cells (docs/towing.md "Two boxes").
-# A drift point on the refined grid (~21 min on 2 cores), its stretches beside the peer's.
+# A drift point on the refined grid (21–35 min on 2 cores), its stretches beside the peer's.
 tow-suboff-refined beta="6":
     cargo run --release -q -p hydrodb -- tow configs/tow/suboff-refined.ron --beta {{beta}} --out out/tow/suboff-refined-b{{beta}}
     cargo run --release -q -p hydrodb -- sections out/tow/suboff-refined-b{{beta}} validation/openfoam/suboff/results/sections_beta6.csv --labels "hydrodb refined,OpenFOAM (6°)" --stretches=-2.0,-1.6,-1.1,1.0

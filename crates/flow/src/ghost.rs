@@ -32,7 +32,7 @@
 //! profile has no gradient at the wall, so the upwind-biased face values next to it carry the
 //! outer speed down to the wall, where the modelled layer has its steepest part (the wall
 //! function's velocity reconstruction at the interface nodes of Cartesian immersed
-//! boundaries: Capizzano 2011, AIAA J. 49; Berger & Aftosmis 2012, AIAA 2012-1301). The slope
+//! boundaries: Capizzano 2011, AIAA J. 49; Péron et al. 2017, AIAA 2017-3623). The slope
 //! is Spalding's law's, with u_τ from the mirror point's own tangential speed and distance
 //! (the equilibrium layer; κ = 0.41 and B = 5.2, the log-law intercept of the columns'
 //! mixing length): continuing linearly from the mirror point over the 2d to the ghost,
@@ -150,10 +150,7 @@ impl SlipGhosts {
                 });
             }
         }
-        Self {
-            ghosts,
-            tangential,
-        }
+        Self { ghosts, tangential }
     }
 
     /// Number of ghost faces.
@@ -217,7 +214,7 @@ fn spalding(u_plus: f64) -> (f64, f64) {
 /// relative to it, given Re_d = u_t d / ν: u⁺ from u⁺ y⁺(u⁺) = Re_d (Newton on its logarithm,
 /// which is nearly linear in u⁺), then λ = 1 − 2 y⁺/(u⁺ dy⁺/du⁺), in [−1, 1].
 pub fn law_of_the_wall_continuation(re_d: f64) -> f64 {
-    if !(re_d > 0.0) || !re_d.is_finite() {
+    if re_d.is_nan() || re_d <= 0.0 || re_d.is_infinite() {
         return 1.0;
     }
     let target = re_d.ln();
@@ -346,14 +343,26 @@ mod tests {
             let re = u_plus * y_plus;
             // The inversion recovers u⁺: λ is the formula's at that u⁺ to round-off.
             let exact = 1.0 - 2.0 * y_plus / (u_plus * slope);
-            assert!((lambda(re) - exact).abs() < 1e-9, "{} vs {exact}", lambda(re));
+            assert!(
+                (lambda(re) - exact).abs() < 1e-9,
+                "{} vs {exact}",
+                lambda(re)
+            );
             let log_layer = 1.0 - 2.0 / (KAPPA * u_plus);
-            assert!((lambda(re) - log_layer).abs() < 0.01 * log_layer, "{}", lambda(re));
+            assert!(
+                (lambda(re) - log_layer).abs() < 0.01 * log_layer,
+                "{}",
+                lambda(re)
+            );
         }
         let mut previous = -1.0;
         for k in -40..=120 {
             let l = lambda(10f64.powf(k as f64 / 10.0));
-            assert!(l.is_finite() && (-1.0..=1.0).contains(&l), "Re_d 1e{}: {l}", k / 10);
+            assert!(
+                l.is_finite() && (-1.0..=1.0).contains(&l),
+                "Re_d 1e{}: {l}",
+                k / 10
+            );
             assert!(l >= previous - 1e-12, "not monotone at Re_d 1e{}", k / 10);
             previous = l;
         }
