@@ -393,7 +393,7 @@ const MATRIX_ROWS: [&str; 3] = [
 ];
 
 /// The steady-tow rows of the full tier (issue 9), by name.
-const TOW_ROWS: [&str; 1] = ["SUBOFF resistance"];
+const TOW_ROWS: [&str; 2] = ["SUBOFF resistance", "SUBOFF side-force slope"];
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -529,6 +529,31 @@ fn main() -> ExitCode {
             Err(e) => {
                 eprintln!("   failed: {e:#}");
                 tow_failed.push((TOW_ROWS[0].to_string(), format!("{e:#}")));
+            }
+        }
+    }
+    if cli.tier == Tier::Full
+        && cli
+            .only
+            .as_ref()
+            .is_none_or(|o| TOW_ROWS[1].contains(o.as_str()))
+    {
+        eprintln!("== {} (tow)", TOW_ROWS[1]);
+        // The issue's 15 % on Y_v'; Roddy states 4–5 % for his own derivative.
+        match tow_rows::suboff_side_force_slope(&configs_dir(), &cli.out, 3.0, 0.15) {
+            Ok(r) => {
+                eprintln!(
+                    "   Y'/v' {:.3}e-3 against {:.3}e-3 ({:+.2} %) in {:.0} s",
+                    r.value,
+                    r.reference,
+                    100.0 * r.error,
+                    r.wall_s
+                );
+                tow_rows.push(r);
+            }
+            Err(e) => {
+                eprintln!("   failed: {e:#}");
+                tow_failed.push((TOW_ROWS[1].to_string(), format!("{e:#}")));
             }
         }
     }

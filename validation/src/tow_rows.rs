@@ -7,8 +7,11 @@
 //!   ch. 6). The tow-tank resistance of this hull is not in our references, so this is the
 //!   check that exists; its tolerance is the 10 % for the resistance.
 //!
-//! The drift derivatives against Roddy are not rows: they miss the aims (docs/towing.md
-//! "Drift"), and a row is a claim that holds.
+//! - `SUBOFF side-force slope`: the same case at β = 3° (the linear range, where Roddy's
+//!   static derivative is read), Y'/v' (v' = sin β) against his Y_v' = −5.948·10⁻³ (Roddy 1990,
+//!   Table 4; 4–5 % stated uncertainty), within the 15 %. The yaw moment is not a row:
+//!   on this grid N'/v' reads 13 % above his N_v' (aim 10 %; docs/towing.md "Where it stands"),
+//!   and a row is a claim that holds.
 
 use flow::body::suboff::SuboffHull;
 use hydrodb::case::TowCase;
@@ -71,7 +74,7 @@ pub fn suboff_resistance(configs: &Path, out: &Path, tolerance: f64) -> anyhow::
         case.fluid.nu,
     );
     Ok(TowRow {
-        name: "SUBOFF resistance, 6.5 kn, 96 cells/L".into(),
+        name: "SUBOFF resistance [N], 6.5 kn, 96 cells/L".into(),
         value: r.resistance,
         reference,
         error: r.resistance / reference - 1.0,
@@ -88,9 +91,58 @@ pub fn suboff_resistance(configs: &Path, out: &Path, tolerance: f64) -> anyhow::
     })
 }
 
+/// Roddy's (1990, Table 4) static side-force derivative of the bare hull.
+pub const RODDY_Y_V: f64 = -5.948e-3;
+
+/// The shipped SUBOFF case at drift `beta_deg` (the y mirror plane dropped, as `hydrodb tow
+/// --beta`): Y'/v' against Roddy's Y_v', within `tolerance`; the row's value is × 10³.
+pub fn suboff_side_force_slope(
+    configs: &Path,
+    out: &Path,
+    beta_deg: f64,
+    tolerance: f64,
+) -> anyhow::Result<TowRow> {
+    let path = configs.join("tow/suboff.ron");
+    let (mut case, _): (TowCase, _) =
+        TowCase::load(&path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    case.beta_deg = beta_deg;
+    case.grid.symmetry[1] = false;
+    case.name = Some(format!("{}-b{beta_deg}", case.name()));
+    let setup = case
+        .resolve()
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let opts = TowRun {
+        write_field: false,
+        out_dir: out.join(format!("tow-suboff-b{beta_deg}")),
+        resume: false,
+        restart: true,
+        progress: false,
+        checkpoint_every_lengths: 0.5,
+        interrupt: None,
+        interrupt_after: None,
+    };
+    let r = run_tow(&case, &setup, &opts)?;
+    let v = beta_deg.to_radians().sin();
+    let slope = r.coefficients[1] / v;
+    Ok(TowRow {
+        name: format!("SUBOFF side-force slope Y'/v' × 10³ at β = {beta_deg}°, 96 cells/L"),
+        value: 1e3 * slope,
+        reference: 1e3 * RODDY_Y_V,
+        error: slope / RODDY_Y_V - 1.0,
+        tolerance,
+        cells: r.cells,
+        wall_s: r.wall_time_s,
+        note: format!(
+            "Roddy 1990 Table 4 (±4–5 %); N'/v' {:.4e} against his N_v' −1.2795e-2 ({:+.1} %: not a row, aim 10 %); the OpenFOAM peer's Y'/v' −5.984e-3",
+            r.coefficients[5] / v,
+            100.0 * (r.coefficients[5] / v / -1.2795e-2 - 1.0)
+        ),
+    })
+}
+
 pub fn table(rows: &[TowRow], failed: &[(String, String)]) -> String {
     let mut s = String::from(
-        "\n| tow case | value [N] | reference [N] | error | tolerance | cells | wall [s] | notes |\n|---|---|---|---|---|---|---|---|\n",
+        "\n| tow case | value | reference | error | tolerance | cells | wall [s] | notes |\n|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let mark = if r.passed() { "✓" } else { "✗" };
