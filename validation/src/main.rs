@@ -506,44 +506,22 @@ fn main() -> ExitCode {
     // The steady-tow rows (issue 9), full tier only.
     let mut tow_rows = Vec::new();
     let mut tow_failed = Vec::new();
-    if cli.tier == Tier::Full
-        && cli
-            .only
-            .as_ref()
-            .is_none_or(|o| TOW_ROWS[0].contains(o.as_str()))
-    {
-        eprintln!("== {} (tow)", TOW_ROWS[0]);
-        // The issue's 10 % on the resistance; the estimate's own uncertainty (a friction line
-        // and a form factor, not a measurement) is a few per cent of it.
-        match tow_rows::suboff_resistance(&configs_dir(), &cli.out, 0.10) {
-            Ok(r) => {
-                eprintln!(
-                    "   R {:.2} N against {:.2} N ({:+.2} %) in {:.0} s",
-                    r.value,
-                    r.reference,
-                    100.0 * r.error,
-                    r.wall_s
-                );
-                tow_rows.push(r);
-            }
-            Err(e) => {
-                eprintln!("   failed: {e:#}");
-                tow_failed.push((TOW_ROWS[0].to_string(), format!("{e:#}")));
-            }
+    for (k, name) in TOW_ROWS.iter().enumerate() {
+        if cli.tier != Tier::Full || !cli.only.as_ref().is_none_or(|o| name.contains(o.as_str())) {
+            continue;
         }
-    }
-    if cli.tier == Tier::Full
-        && cli
-            .only
-            .as_ref()
-            .is_none_or(|o| TOW_ROWS[1].contains(o.as_str()))
-    {
-        eprintln!("== {} (tow)", TOW_ROWS[1]);
-        // The issue's 15 % on Y_v'; Roddy states 4–5 % for his own derivative.
-        match tow_rows::suboff_side_force_slope(&configs_dir(), &cli.out, 3.0, 0.15) {
+        eprintln!("== {name} (tow)");
+        let row = match k {
+            // The issue's 10 % on the resistance; the estimate's own uncertainty (a friction
+            // line and a form factor, not a measurement) is a few per cent of it.
+            0 => tow_rows::suboff_resistance(&configs_dir(), &cli.out, 0.10),
+            // The issue's 15 % on Y_v'; Roddy states 4–5 % for his own derivative.
+            _ => tow_rows::suboff_side_force_slope(&configs_dir(), &cli.out, 3.0, 0.15),
+        };
+        match row {
             Ok(r) => {
                 eprintln!(
-                    "   Y'/v' {:.3}e-3 against {:.3}e-3 ({:+.2} %) in {:.0} s",
+                    "   {:.3} against {:.3} ({:+.2} %) in {:.0} s",
                     r.value,
                     r.reference,
                     100.0 * r.error,
@@ -553,7 +531,7 @@ fn main() -> ExitCode {
             }
             Err(e) => {
                 eprintln!("   failed: {e:#}");
-                tow_failed.push((TOW_ROWS[1].to_string(), format!("{e:#}")));
+                tow_failed.push((name.to_string(), format!("{e:#}")));
             }
         }
     }

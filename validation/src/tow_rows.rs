@@ -37,6 +37,20 @@ impl TowRow {
     }
 }
 
+/// A tow from scratch into `out_dir` (an earlier row's folder is replaced), quiet, no field.
+fn fresh_run(out_dir: std::path::PathBuf) -> TowRun {
+    TowRun {
+        write_field: false,
+        out_dir,
+        resume: false,
+        restart: true,
+        progress: false,
+        checkpoint_every_lengths: 0.5,
+        interrupt: None,
+        interrupt_after: None,
+    }
+}
+
 /// Hoerner's form factor of a body of revolution of diameter/length ratio `d_over_l`.
 pub fn hoerner_form_factor(d_over_l: f64) -> f64 {
     1.0 + 1.5 * d_over_l.powf(1.5) + 7.0 * d_over_l.powi(3)
@@ -53,17 +67,7 @@ pub fn suboff_resistance(configs: &Path, out: &Path, tolerance: f64) -> anyhow::
     let path = configs.join("tow/suboff.ron");
     let (case, setup): (TowCase, _) =
         TowCase::load(&path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    let opts = TowRun {
-        write_field: false,
-        out_dir: out.join("tow-suboff"),
-        resume: false,
-        restart: true,
-        progress: false,
-        checkpoint_every_lengths: 0.5,
-        interrupt: None,
-        interrupt_after: None,
-    };
-    let r = run_tow(&case, &setup, &opts)?;
+    let r = run_tow(&case, &setup, &fresh_run(out.join("tow-suboff")))?;
     let (l, d) = (SuboffHull::length(), 2.0 * SuboffHull::max_radius());
     let reference = form_factor_resistance(
         l,
@@ -111,17 +115,11 @@ pub fn suboff_side_force_slope(
     let setup = case
         .resolve()
         .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    let opts = TowRun {
-        write_field: false,
-        out_dir: out.join(format!("tow-suboff-b{beta_deg}")),
-        resume: false,
-        restart: true,
-        progress: false,
-        checkpoint_every_lengths: 0.5,
-        interrupt: None,
-        interrupt_after: None,
-    };
-    let r = run_tow(&case, &setup, &opts)?;
+    let r = run_tow(
+        &case,
+        &setup,
+        &fresh_run(out.join(format!("tow-suboff-b{beta_deg}"))),
+    )?;
     let v = beta_deg.to_radians().sin();
     let slope = r.coefficients[1] / v;
     Ok(TowRow {

@@ -288,9 +288,9 @@ mod tests {
     /// A uniform stream past a body at rest: every ghost takes the stream reflected in the
     /// wall, U − 2(U·n)n (a constant field is interpolated exactly), so its tangential part
     /// is the stream's and its normal part reversed.
-    #[test]
-    fn ghosts_reflect_a_uniform_stream() {
-        let cfg = FlowConfig {
+    /// The ellipsoid of both ghost tests, in a fluid of viscosity `nu` behind `wall`.
+    fn ellipsoid_case(nu: f64, wall: Wall) -> FlowConfig {
+        FlowConfig {
             grid: GridSpec {
                 h: 0.1,
                 uniform_half_size: [0.8; 3],
@@ -299,17 +299,19 @@ mod tests {
                 symmetry: [false; 3],
                 refine: Vec::new(),
             },
-            fluid: Fluid {
-                rho: 1000.0,
-                nu: 0.0,
-            },
+            fluid: Fluid { rho: 1000.0, nu },
             body: Shape::Ellipsoid {
                 semi_axes: [0.6, 0.4, 0.3],
             },
             pivot: [0.0; 3],
             turbulence: Turbulence::Laminar,
-            wall: Wall::FreeSlip,
-        };
+            wall,
+        }
+    }
+
+    #[test]
+    fn ghosts_reflect_a_uniform_stream() {
+        let cfg = ellipsoid_case(0.0, Wall::FreeSlip);
         let mut sim = Simulation::new(cfg).unwrap();
         let stream = [1.0, 0.5, -0.3];
         let gh = sim.slip_ghosts().unwrap().clone();
@@ -377,23 +379,7 @@ mod tests {
     fn turbulent_wall_model_ghosts_follow_the_law_of_the_wall() {
         use crate::WallLayer;
         let nu = 1e-6;
-        let cfg = FlowConfig {
-            grid: GridSpec {
-                h: 0.1,
-                uniform_half_size: [0.8; 3],
-                far_field: 2.0,
-                stretch: 1.1,
-                symmetry: [false; 3],
-                refine: Vec::new(),
-            },
-            fluid: Fluid { rho: 1000.0, nu },
-            body: Shape::Ellipsoid {
-                semi_axes: [0.6, 0.4, 0.3],
-            },
-            pivot: [0.0; 3],
-            turbulence: Turbulence::Laminar,
-            wall: Wall::Model(WallLayer::MixingLength),
-        };
+        let cfg = ellipsoid_case(nu, Wall::Model(WallLayer::MixingLength));
         let mut sim = Simulation::new(cfg).unwrap();
         let stream = [1.0, 0.5, -0.3];
         let gh = sim.slip_ghosts().unwrap().clone();
