@@ -166,11 +166,12 @@ impl SlipGhosts {
     /// velocity `v` at the wall points). Reads only fluid faces, so the order is immaterial.
     pub fn fill(&self, u: &mut [Vec<f64>; 3], v: &[f64; 6], pivot: [f64; 3]) {
         for g in &self.ghosts {
+            let wall = [0, 1, 2].map(|c| rigid_velocity(v, g.x_wall, pivot, c));
             let mut um = [0.0; 3];
             for c in 0..3 {
                 if g.interp[c].at.is_empty() {
                     // No fluid corner: the wall's own velocity (no relative motion).
-                    um[c] = rigid_velocity(v, g.x_wall, pivot, c);
+                    um[c] = wall[c];
                 }
                 for &(j, w) in &g.interp[c].at {
                     um[c] += w * u[c][j as usize];
@@ -178,12 +179,11 @@ impl SlipGhosts {
             }
             let mut rel_n = 0.0;
             for c in 0..3 {
-                rel_n += (um[c] - rigid_velocity(v, g.x_wall, pivot, c)) * g.n[c];
+                rel_n += (um[c] - wall[c]) * g.n[c];
             }
             let d = g.comp as usize;
             u[d][g.padded as usize] = match self.tangential {
                 Tangential::LawOfTheWall { nu } => {
-                    let wall = [0, 1, 2].map(|c| rigid_velocity(v, g.x_wall, pivot, c));
                     let t = [0, 1, 2].map(|c| um[c] - wall[c] - rel_n * g.n[c]);
                     let speed = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
                     let lambda = law_of_the_wall_continuation(speed * g.depth / nu);
